@@ -176,6 +176,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     warnings.simplefilter("ignore", RuntimeWarning)
     from lco_continuation.nonlinear.describing import describing_function_branches
+    import lco_continuation.simulate  # noqa: F401  (imported before the timing: a one-time cost of ~0.8 s, scipy.signal)
     case, model, speeds = load(a)
     hinge = case.hinge_law()
     d = hinge.freeplay
@@ -200,6 +201,13 @@ def main(argv=None):
     print(f"  exact orbit + Floquet multipliers at {shot} of {n} points ({nst} stable, {nun} unstable); "
           f"{len(lco.special_points)} special points located; {lco.status[:100]}")
     print(f"  time: {wall:.3f} s wall, {cpu:.3f} s CPU = {1e3 * cpu / n:.2f} ms CPU per point")
+    ok = lco.shooting_converged
+    if ok.any():
+        rel = np.abs(lco.hb_theta_peak[ok] - lco.theta_peak[ok]) / lco.theta_peak[ok]
+        print(f"  harmonic balance (H = {a.harmonics}) theta_peak vs the exact orbit's: max {rel.max():.2%}, "
+              f"median {np.median(rel):.2%}, {int((rel > 0.01).sum())} points beyond 1 %")
+    sps = ", ".join(f"{sp['type']} {sp['speed']:.2f}" for sp in lco.special_points)
+    print(f"  special points: {sps}")
     res = sweep(model, hinge, lco, a.sweep_speeds)
     if res is None:
         print("\nno stable part: no time-integration sweep to compare")

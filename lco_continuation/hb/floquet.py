@@ -53,7 +53,12 @@ class PeriodicOrbit:
     the ``monodromy`` matrix at ``state0``; ``parameter_value``: the continuation
     parameter (physical units) where :func:`exact_orbit` had to free it, else None;
     ``sequence`` = (state at the first switch, segment durations, regions, breakpoint
-    index of each switch) of a switching-time orbit (a seed for the next point)."""
+    index of each switch) of a switching-time orbit (a seed for the next point);
+    ``half_multipliers``: for a mirror-symmetric orbit solved on its half period, the
+    eigenvalues nu of the half-period product P (the multipliers are nu^2; the trivial
+    one is nu = -1): a real multiplier through +1 with nu = +1 breaks the symmetry
+    (pitchfork to a pair of asymmetric orbits), with nu = -1 it is a fold of symmetric
+    orbits."""
 
     state0: np.ndarray
     period: float
@@ -70,6 +75,7 @@ class PeriodicOrbit:
     monodromy: Optional[np.ndarray] = None
     parameter_value: Optional[float] = None
     sequence: Optional[tuple] = None
+    half_multipliers: Optional[np.ndarray] = None
 
 
 def _flow(model, speed, hinge):
@@ -259,9 +265,65 @@ def region_flows(system, max_condition: float = 1e8, known=None):
     return out
 
 
-def _segments(flows, regions, levels, x0, tau):
+def mirror_symmetric(system, rtol: float = 1e-12) -> bool:
+    """Is the piecewise-affine ``system`` symmetric under x -> -x (region r mapped on
+    region R-1-r: breakpoints b_i = -b_{R-2-i}, A_r = A_{R-1-r}, c_r = -c_{R-1-r}), as
+    with a symmetric free-play or bilinear hinge?"""
+    bp = np.asarray(system.breakpoints, float)
+    scale = float(np.abs(bp).max()) if bp.size else 1.0
+    if bp.size == 0 or np.max(np.abs(bp + bp[::-1])) > rtol * scale:
+        return False
+    R = len(system.A)
+    for r in range(R):
+        A, Am = np.asarray(system.A[r]), np.asarray(system.A[R - 1 - r])
+        c, cm = np.asarray(system.c[r]), np.asarray(system.c[R - 1 - r])
+        if np.max(np.abs(A - Am)) > rtol * np.abs(A).max() or \
+                np.max(np.abs(c + cm)) > rtol * max(float(np.abs(c).max()), 1e-300):
+            return False
+    return True
+
+
+def half_wave(q, harmonics: int, rtol: float = 1e-9) -> bool:
+    """Is the harmonic-balance theta (coefficients ``q``) half-wave symmetric,
+    theta(t + T/2) = -theta(t) (no mean, no even harmonics)?"""
+    q = np.asarray(q, float)
+    n = np.concatenate([[0], np.repeat(np.arange(1, harmonics + 1), 2)])
+    even = n % 2 == 0
+    return bool(np.linalg.norm(q[even]) <= rtol * np.linalg.norm(q))
+
+
+def half_sequence(durations, regions, levels, n_regions: int, rtol: float = 1e-6):
+    """The first half ``(durations, regions, levels)`` of a mirror-symmetric switching
+    sequence (its second half the mirror of the first: region r -> R-1-r, breakpoint
+    index i -> R-2-i, the same durations within ``rtol`` of the period), else None."""
+    tau, reg, lev = (np.asarray(v) for v in (durations, regions, levels))
+    m = reg.size
+    if m < 2 or m % 2:
+        return None
+    h = m // 2
+    if not (np.array_equal(reg[h:], n_regions - 1 - reg[:h]) and
+            np.array_equal(lev[h:], n_regions - 2 - lev[:h])):
+        return None
+    if np.max(np.abs(tau[h:] - tau[:h])) > rtol * float(np.sum(tau)):
+        return None
+    return np.asarray(tau[:h], float), reg[:h].astype(int), lev[:h].astype(int)
+
+
+def full_sequence(X, durations, regions, levels, n_regions: int):
+    """The whole period of a mirror-symmetric orbit from its first half: states at the
+    switches (2 h + 1, N), durations, regions and breakpoint indices (2 h)."""
+    X = np.asarray(X, float)
+    Xf = np.concatenate([X[:-1], -X[:-1], X[:1]])
+    return (Xf, np.tile(np.asarray(durations, float), 2),
+            np.concatenate([regions, n_regions - 1 - np.asarray(regions)]).astype(int),
+            np.concatenate([levels, n_regions - 2 - np.asarray(levels)]).astype(int))
+
+
+def _segments(flows, regions, levels, x0, tau, sign: float = 1.0):
     """Residual F (N + m) of the switching-time equations, its Jacobian in (x0, tau),
-    the states at the switches (m + 1, N) and the monodromy."""
+    the states at the switches (m + 1, N) and the product of the segments' transition
+    matrices. The closing condition is ``x_m = sign x_0`` (``sign = -1``: a half period
+    of a mirror-symmetric orbit, see :func:`switching_orbit`)."""
     C = flows[0].C
     m, N = regions.size, C.size
     X = np.empty((m + 1, N))
@@ -283,14 +345,14 @@ def _segments(flows, regions, levels, x0, tau):
             F[k + 1] = C @ X[k + 1] - levels[k + 1]
             J[k + 1, :N] = C @ P
             J[k + 1, N:N + k + 1] = C @ D[:, :k + 1]
-    F[m:] = X[m] - x0
-    J[m:, :N] = P - np.eye(N)
+    F[m:] = X[m] - sign * x0
+    J[m:, :N] = P - sign * np.eye(N)
     J[m:, N:] = D
     return F, J, X, P
 
 
 def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
-                    max_iter: int = 8, parameter=None):
+                    max_iter: int = 8, parameter=None, mirror: bool = False):
     """Exact periodic orbit of a piecewise-affine system (its :func:`region_flows`) with
     a given switching sequence, by Newton on ``(x0, durations)``.
 
@@ -310,9 +372,21 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
     at a fixed parameter is singular or does not exist): ``at(p) -> (flows, levels)``,
     and the duration of segment ``hold`` is held instead (the time spent in one region
     measures the amplitude); the parameter column of the Jacobian is a forward
-    difference. Returns ``(x0, durations, p (None if not freed), states at the
-    switches (m + 1, N), monodromy (the product of the Phi_k: the saltation matrices
-    are the identity), converged, relative return error, iterations)``."""
+    difference.
+
+    ``mirror``: the orbit is symmetric under x -> -x (an odd hinge law, e.g. symmetric
+    free-play: theta(t + T/2) = -theta(t)), and the sequence given is its first half;
+    the closing condition is ``x_m = -x_0`` (see :func:`half_sequence`). The unknowns
+    and the cost are halved, the orbit found is symmetric by construction, and the
+    Jacobian stays regular at a symmetry-breaking pitchfork (where the full problem's
+    is singular). The full monodromy is then the square of the product returned
+    (the mirrored half has the same matrices).
+
+    Returns ``(x0, durations, p (None if not freed), states at the switches
+    (m + 1, N), the product of the Phi_k (the monodromy, or its half with ``mirror``:
+    the saltation matrices are the identity), converged, relative return error,
+    iterations)``."""
+    sign = -1.0 if mirror else 1.0
     regions = np.asarray(regions, int)
     L = np.asarray(levels, float)
     N = flows[0].C.size
@@ -328,7 +402,7 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
     halvings = 0
     with np.errstate(over="ignore", invalid="ignore"):
         for it in range(1, max_iter + 1):
-            F, J, X, P = _segments(flows, regions, L, x0, tau)
+            F, J, X, P = _segments(flows, regions, L, x0, tau, sign)
             if not np.all(np.isfinite(F)):
                 merit = np.inf
             else:
@@ -337,6 +411,20 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
                 merit = max(err, sw)
             if merit <= tol:
                 ok = True
+                if p is None and merit > 1e-3 * tol:
+                    # one more (cheap, quadratically convergent) Newton step polishes the
+                    # orbit to round-off: the stopping test bounds the residual, and the
+                    # state's error is the residual times the problem's condition
+                    try:
+                        dz = np.linalg.solve(J, -F)
+                        x1, t1 = x0 + dz[:N], tau + dz[N:N + m]
+                        F1, _, X1, P1 = _segments(flows, regions, L, x1, t1, sign)
+                        e1 = float(np.linalg.norm(F1[m:]) / scale)
+                        m1 = max(e1, float(np.max(np.abs(F1[:m]))) / lscale)
+                        if np.all(t1 > 0) and m1 < merit:
+                            x0, tau, X, P, err = x1, t1, X1, P1, e1
+                    except np.linalg.LinAlgError:
+                        pass
                 break
             if prev is not None and merit > prev[3] and halvings < 5:
                 # the full step made things worse: halve it (backtracking, Dennis & Schnabel)
@@ -359,7 +447,7 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
             if p is not None:
                 h = 1e-7 * max(abs(p), 1.0)
                 fl2, L2 = parameter[1](p + h)
-                F2 = _segments(fl2, regions, np.asarray(L2, float), x0, tau)[0]
+                F2 = _segments(fl2, regions, np.asarray(L2, float), x0, tau, sign)[0]
                 Jx = np.zeros((N + m + 1, N + m + 1))
                 Jx[:N + m, :N + m] = J
                 Jx[:N + m, -1] = (F2 - F) / h
@@ -385,7 +473,7 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
         else:
             # iterations used up: accept a last iterate already within 100 tol (1e-8 at most)
             if np.isfinite(merit) and merit <= max(1e2 * tol, 1e-8) and X is not None:
-                F, J, X, P = _segments(flows, regions, L, x0, tau)
+                F, J, X, P = _segments(flows, regions, L, x0, tau, sign)
                 err = float(np.linalg.norm(F[m:]) / scale)
                 merit = max(err, float(np.max(np.abs(F[:m]))) / lscale)
                 ok = bool(merit <= max(1e2 * tol, 1e-8))
@@ -522,15 +610,28 @@ def _refine_extremum(value, where, is_max):
 
 
 def exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, refine_harmonics: int = 27,
-                previous=None) -> PeriodicOrbit:
+                previous=None, expected_peak=None, previous_parameter=None,
+                check_balance: bool = True) -> PeriodicOrbit:
     """Exact periodic orbit near the harmonic-balance point ``(u, p)`` of ``hb``, with
     its Floquet multipliers (see :func:`_exact_orbit`). If it is not found from the
     balance with H harmonics, the balance is solved again at the same parameter with
     ``refine_harmonics`` (near grazing the switching times of the truncated balance can
     be too rough a seed) and the search repeated from there. ``previous``: the
     :attr:`PeriodicOrbit.sequence` of a nearby point's orbit (along a branch), tried
-    first as the seed where its switching sequence is the balance's."""
-    orb = _exact_orbit(hb, u, p, tol, flow, previous)
+    first as the seed (e.g. predicted from the last orbits along the branch); the orbit
+    it gives is kept if its period is within 0.5 % of the balance's and its theta_peak
+    within 1 % of the balance's or, with ``expected_peak = (value, tolerance)`` (rad),
+    within the tolerance of the value predicted by continuity (where the truncated
+    balance is rough, the exact orbit continued from its neighbours is the branch's).
+    ``previous_parameter``: the (scaled) parameter of ``previous``; if Newton from it
+    fails, the orbit is carried from there to ``p`` in substeps
+    (:func:`_parameter_homotopy`). An orbit continued from ``previous`` that is not
+    within 1 % of the balance is kept only if the balance's own seed gives none that
+    is (near a fold the neighbour's seed may find the other orbit of the same speed);
+    ``check_balance=False`` skips that trial (the tracer's choice where the neighbour's
+    orbit was not within 1 % of its balance either: the balance is rough there)."""
+    orb = _exact_orbit(hb, u, p, tol, flow, previous, expected_peak=expected_peak,
+                       previous_parameter=previous_parameter, check_balance=check_balance)
     if orb.converged or hb.harmonics >= refine_harmonics:
         return orb
     from dataclasses import replace
@@ -553,7 +654,8 @@ def exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, refine_harmonics: int =
 
 
 def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
-                 fallbacks: bool = True) -> PeriodicOrbit:
+                 fallbacks: bool = True, expected_peak=None, previous_parameter=None,
+                 check_balance: bool = True) -> PeriodicOrbit:
     """Exact periodic orbit near the harmonic-balance point ``(u, p)`` of ``hb``
     (:class:`~lco_continuation.hb.problem.HarmonicBalance`), with its Floquet
     multipliers.
@@ -571,7 +673,12 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
     truncation error). Where the closed form is unreliable or the certificate fails,
     :func:`shoot` on the exact flow (simulate.exact.ExactFlow; ``flow``: one, or a
     callable that makes it) from the harmonic-balance state is used instead
-    (``method`` "flow" rather than "switching")."""
+    (``method`` "flow" rather than "switching").
+
+    With a mirror-symmetric system (:func:`mirror_symmetric`) and a half-wave balance
+    (:func:`half_wave`) the orbit is solved on its half period (``switching_orbit``'s
+    ``mirror``): the symmetric counterpart of the balance, also where a symmetric orbit
+    has lost stability to a pair of asymmetric ones (symmetry-breaking pitchfork)."""
     from . import fourier
     hinge = hb.hinge_at(p)
     U = hb.speed_at(p)
@@ -595,24 +702,39 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
         regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
         dur = np.diff(np.append(ph, ph[0] + 2 * np.pi)) / w
         xs = hb.states_at(u, p, ph[:1])[0]
-        seeds = [(xs, dur, regions, ilev)]
+        R = bp.size + 1
+        mirror = half_wave(q, hb.harmonics) and mirror_symmetric(system)
+        half = half_sequence(dur, regions, ilev, R) if mirror else None
+        mirror = half is not None
+
+        def prepared(xs, dur, regions, ilev):
+            if not mirror:
+                return xs, np.asarray(dur, float), np.asarray(regions), np.asarray(ilev)
+            h = half_sequence(dur, regions, ilev, R)
+            return None if h is None else (xs,) + h
+        seeds = [prepared(xs, dur, regions, ilev)]
         if previous is not None:
             # a nearby point's exact orbit first (its sequence may be refined beyond the
             # balance's; the high modes make the switching-time problem strongly
             # nonlinear in the durations, so the closer seed matters)
             x_p, tau_p, reg_p, lev_p = previous
             if abs(np.sum(tau_p) - np.sum(dur)) <= 0.05 * np.sum(dur):
-                seeds.insert(0, (np.array(x_p, float), np.array(tau_p, float), np.array(reg_p),
-                                 np.array(lev_p)))
+                sp = prepared(np.array(x_p, float), np.array(tau_p, float), np.array(reg_p), np.array(lev_p))
+                if sp is not None:
+                    seeds.insert(0, sp)
         flows0, bp0 = flows, bp
         it = 0
+        candidate = None
         for iseed, (xs, dur, regions, ilev) in enumerate(seeds):
             from_balance = iseed == len(seeds) - 1
             for _round in range(4):
                 flows, bp = flows0, bp0
-                x0, tau, pf, X, Mono, ok, err, it1 = switching_orbit(flows, xs, dur, regions, bp[ilev], tol=tol)
+                # a neighbour's orbit is a close seed: Newton may take more (damped) steps
+                x0, tau, pf, X, Mono, ok, err, it1 = switching_orbit(flows, xs, dur, regions, bp[ilev], tol=tol,
+                                                                     mirror=mirror,
+                                                                     max_iter=8 if from_balance else 16)
                 it += it1
-                if not ok and np.all(tau > 0) and from_balance:
+                if not ok and np.all(tau > 0) and from_balance and candidate is None:
                     # the parameter free, the balance's longest segment held (the time in
                     # one region measures the amplitude of this point, not another's)
                     def at(pp, ilev=ilev):
@@ -621,7 +743,7 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                                 np.asarray(h.breakpoints, float)[ilev])
                     x0, tau, pf, X, Mono, ok, err, it2 = switching_orbit(
                         flows, xs, dur, regions, bp[ilev], tol=tol, max_iter=12,
-                        parameter=(float(p), at, int(np.argmax(dur))))
+                        parameter=(float(p), at, int(np.argmax(dur))), mirror=mirror)
                     it += it2
                     if ok and abs(pf - p) > 0.005 * max(abs(p), 1e-12):
                         # the freed parameter went far: not the exact counterpart of this point
@@ -630,15 +752,48 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                         flows, _ = at(pf)
                         bp = np.asarray(hb.hinge_at(pf).breakpoints, float)
                 if not ok:
-                    break
-                good, rng, kbad = certify_segments(flows, X, tau, regions, bp,
+                    coarse = _without_vanishing(flows, xs, dur, tau, regions, ilev, mirror)
+                    if coarse is not None:
+                        xs, regions, ilev, dur = coarse
+                        continue
+                    if from_balance or previous_parameter is None:
+                        break
+                    # the neighbour's orbit carried to this point's parameter in substeps
+                    hom = _parameter_homotopy(hb, (xs, dur, regions, ilev), previous_parameter, p, tol, mirror)
+                    if hom is None:
+                        break
+                    flows, X, tau, regions, ilev, Mono, err, it2 = hom
+                    it += it2
+                good, rng, kbad = certify_segments(flows, X, tau, regions, bp, samples=32 if mirror else 64,
                                                    end_tol=10 * tol * float(np.abs(bp).max()))
                 if good:
-                    orb = _switching_result(flows, X, tau, regions, ilev, Mono, ph, N, err, it, pf, hb, rng)
-                    if from_balance or (abs(orb.period * w / (2 * np.pi) - 1) <= 5e-3 and
-                                        abs(orb.theta_peak / hb.theta_peak(u) - 1) <= 1e-2):
-                        return orb
-                    break    # near a fold the neighbour's seed found the other orbit of this speed
+                    if mirror:
+                        rng = (min(rng[0], -rng[1]), max(rng[1], -rng[0]))
+                        Xf, tauf, regf, levf = full_sequence(X, tau, regions, ilev, R)
+                        Monof = Mono @ Mono
+                    else:
+                        Xf, tauf, regf, levf, Monof = X, tau, regions, ilev, Mono
+                    orb = _switching_result(flows, Xf, tauf, regf, levf, Monof, ph, N, err, it, pf, hb, rng)
+                    if mirror:
+                        object.__setattr__(orb, "method", "switching (half period, symmetric)")
+                        object.__setattr__(orb, "half_multipliers", np.linalg.eigvals(Mono))
+                    near = abs(orb.theta_peak / hb.theta_peak(u) - 1) <= 1e-2
+                    if from_balance:
+                        # the balance's own orbit, unless it is not within 1 % of the
+                        # balance and the one continued from the neighbour is kept
+                        return orb if (near or candidate is None) else candidate
+                    if abs(orb.period * w / (2 * np.pi) - 1) <= 5e-3:
+                        if near:
+                            return orb
+                        if expected_peak is not None and abs(orb.theta_peak - expected_peak[0]) <= expected_peak[1]:
+                            # continued from the neighbour but not within 1 % of the
+                            # balance: where the balance is rough this is the branch's
+                            # orbit; near a fold it may be the other orbit of this speed,
+                            # so the balance's seed is tried too and wins if it is within 1 %
+                            candidate = orb
+                            if not check_balance:
+                                return orb
+                    break
                 # the orbit of this sequence leaves a region between two switches: add the
                 # excursions (theta crossing a gap edge and back, as near grazing of a
                 # secondary extremum) to the sequence and solve again
@@ -647,6 +802,8 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                     break
                 regions, ilev, dur = refined
                 xs = X[0]
+        if candidate is not None:
+            return candidate
         if ok:
             reason = "switching sequence of the harmonic balance not certified (excursions beyond the gap edges)"
         elif np.all(tau > 0):
@@ -675,24 +832,32 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
     if orb is not None:
         return orb
     orb = shoot(hb.model, hinge, U, hb.state0(u, p), 2 * np.pi / w, tol=tol, flow=flow)
+    if orb.converged and flows is not None and all(f.ok for f in flows):
+        # the shot orbit's own switching sequence (certified), a seed for the next point
+        sw = _relaxed_orbit(hb, u, p, flow, system, tol, periods=0, start=(orb.state0, orb.period))
+        if sw is not None and abs(sw.period / orb.period - 1) <= 1e-6:
+            object.__setattr__(sw, "method", "switching (from shooting)")
+            return sw
     if reason and not orb.converged:
         object.__setattr__(orb, "reason", f"{reason}; {orb.reason}")
     return orb
 
 
-def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2):
+def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2, start=None):
     """The switching-time orbit seeded from the exact flow instead of the harmonic
-    balance: ``periods`` periods of integration from the harmonic-balance state let the
-    modes above the H-th harmonic (free oscillations excited at each switch, which the
-    truncated balance does not carry) settle; the next period's switch times, regions
-    and state at the first switch seed :func:`switching_orbit`. None if that fails."""
-    T = 2 * np.pi / hb.omega(u)
-    x = hb.state0(u, p)
+    balance: ``periods`` periods of integration from the harmonic-balance state (or
+    from ``start = (x, T)``, e.g. an orbit found by :func:`shoot`) let the modes above
+    the H-th harmonic (free oscillations excited at each switch, which the truncated
+    balance does not carry) settle; the next period's switch times, regions and state
+    at the first switch seed :func:`switching_orbit`. None if that fails."""
+    T = 2 * np.pi / hb.omega(u) if start is None else float(start[1])
+    x = hb.state0(u, p) if start is None else np.asarray(start[0], float)
     try:
-        r = flow.propagate(x, periods * T, states=False)
-        if r.status != "completed":
-            return None
-        x = r.x_end
+        if periods:
+            r = flow.propagate(x, periods * T, states=False)
+            if r.status != "completed":
+                return None
+            x = r.x_end
         r = flow.propagate(x, 1.6 * T, states=False)
     except (RuntimeError, ValueError):
         return None
@@ -743,6 +908,116 @@ def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2):
                          float(max(abs(rng[0]), abs(rng[1]))), tuple(rng), True, err, it,
                          "", "switching (flow-seeded)", Mono, None,
                          (X[0].copy(), tau.copy(), np.array(regions), np.array(ilev)))
+
+
+def _solve_sequence(flows, xs, dur, regions, ilev, bp, tol, mirror, max_iter=16, rounds=4):
+    """:func:`switching_orbit` at a fixed parameter with the switching sequence adapted:
+    a vanishing excursion removed (:func:`_without_vanishing`), one that appears added
+    (:func:`_refined_sequence`), until :func:`certify_segments` proves the sequence.
+    Returns ``(X, durations, regions, levels, product of transitions, return error,
+    iterations)`` or None."""
+    its = 0
+    for _ in range(rounds):
+        x0, tau, _, X, Mono, ok, err, it = switching_orbit(flows, xs, dur, regions, bp[ilev], tol=tol,
+                                                           mirror=mirror, max_iter=max_iter)
+        its += it
+        if not ok:
+            coarse = _without_vanishing(flows, xs, dur, tau, regions, ilev, mirror)
+            if coarse is None:
+                return None
+            xs, regions, ilev, dur = coarse
+            continue
+        good, _, kbad = certify_segments(flows, X, tau, regions, bp, samples=32 if mirror else 64,
+                                         end_tol=10 * tol * float(np.abs(bp).max()))
+        if good:
+            return X, tau, regions, ilev, Mono, err, its
+        refined = _refined_sequence(flows, X, tau, regions, ilev, kbad, bp)
+        if refined is None:
+            return None
+        regions, ilev, dur = refined
+        xs = X[0]
+    return None
+
+
+def _parameter_homotopy(hb, seq, p_from, p_to, tol, mirror, substeps=(4, 12)):
+    """The switching-time orbit ``seq`` = (state at the first switch, durations,
+    regions, levels) of the balance's parameter ``p_from`` (scaled) carried to ``p_to``
+    in equal substeps (4, then 12 if that fails), each seeded by the previous one's
+    orbit extrapolated along the secant of the last two, the switching sequence adapted
+    on the way (:func:`_solve_sequence`): a local continuation of the exact orbit where
+    a single Newton solve from the neighbour fails (the durations depend strongly and
+    nonlinearly on the parameter where an excursion grows or vanishes). Returns
+    ``(flows, X, durations, regions, levels, product of transitions, return error,
+    iterations)`` at ``p_to`` or None."""
+    its = 0
+    for n in substeps:
+        xs, dur, reg, lev = (np.asarray(v) for v in seq)
+        xs, dur = xs.astype(float), dur.astype(float)
+        last = None
+        for j in range(1, n + 1):
+            pp = p_from + (p_to - p_from) * j / n
+            h = hb.hinge_at(pp)
+            flows = region_flows(piecewise_system(hb.model, hb.speed_at(pp), h))
+            if not all(f.ok for f in flows):
+                return None
+            x_seed, d_seed = xs, dur
+            if last is not None and np.array_equal(last[2], reg) and last[1].size == dur.size:
+                x_seed, d_seed = 2 * xs - last[0], 2 * dur - last[1]
+                if np.any(d_seed <= 0):
+                    x_seed, d_seed = xs, dur
+            res = _solve_sequence(flows, x_seed, d_seed, reg, lev, np.asarray(h.breakpoints, float), tol, mirror)
+            if res is None:
+                break
+            X, tau, reg2, lev2, Mono, err, it = res
+            its += it
+            last = (xs, dur, reg) if np.array_equal(reg2, reg) else None
+            xs, dur, reg, lev = X[0], tau, reg2, lev2
+        else:
+            return flows, X, tau, reg, lev, Mono, err, its
+    return None
+
+
+def _without_vanishing(flows, xs, seed_dur, tau, regions, ilev, mirror: bool = False,
+                       shrink: float = 0.5, short: float = 0.05):
+    """The switching sequence with its vanishing excursion removed: a segment k whose
+    neighbours (cyclically; across the half period, the mirrored first segment, with
+    ``mirror``) lie in the same region beyond the same breakpoint (theta crossing a gap
+    edge and back: a secondary extremum), shorter than ``short`` of the period in the
+    seed ``seed_dur``, which Newton shrank below ``shrink`` of its seed length (``tau``:
+    the last iterate) -- the excursion has disappeared (grazing of the secondary
+    extremum). Segments k-1, k, k+1 become one with the seed's total duration; the
+    sequence is first rotated (the start moved to a later switch, the seed state ``xs``
+    advanced on ``flows``) so that k is not at either end. Returns ``(state at the
+    first switch, regions, levels, durations)`` or None."""
+    d0, tau = np.asarray(seed_dur, float), np.asarray(tau, float)
+    reg, lev = np.asarray(regions, int), np.asarray(ilev, int)
+    m = reg.size
+    if m < 3:
+        return None
+    R = len(flows)
+    T = float(d0.sum())
+    x = np.asarray(xs, float)
+
+    def nb(k):          # (region, level) of segment k, cyclic (mirrored beyond the half)
+        j, flip = k % m, (k // m) % 2 == 1 and mirror
+        return (R - 1 - reg[j], R - 2 - lev[j]) if flip else (reg[j], lev[j])
+    cand = [k for k in range(m)
+            if nb(k - 1 + m)[0] == nb(k + 1)[0] and nb(k)[1] == nb(k + 1)[1] and d0[k] < short * T and
+            tau[k] < shrink * d0[k]]
+    if not cand:
+        return None
+    k = min(cand, key=lambda j: tau[j] / d0[j])
+    # rotate so that the excursion sits at index 1
+    shift = (k - 1) % m
+    for _ in range(shift):
+        x = flows[reg[0]].advance(x, d0[0])
+        r0, l0 = nb(m)
+        reg, lev = np.append(reg[1:], r0), np.append(lev[1:], l0)
+        d0, tau = np.append(d0[1:], d0[0]), np.append(tau[1:], tau[0])
+    keep = np.r_[0:1, 3:m]
+    dur = d0[keep].copy()
+    dur[0] = d0[0] + d0[1] + d0[2]
+    return x, reg[keep], lev[keep], dur
 
 
 def _switching_result(flows, X, tau, regions, ilev, Mono, ph, N, err, it, pf, hb, rng):

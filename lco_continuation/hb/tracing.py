@@ -136,15 +136,50 @@ class _Tracer:
                                self.fixed_speed, self.opts.method, omega_scale=omega_scale,
                                parameter_scale=pscale)
 
-    def _previous_sequence(self, hb, p):
-        """The switching sequence of the last exact orbit found, if its parameter is
-        within 2 % of the tracer's parameter range of p (a seed for the next point)."""
-        last = getattr(self, "_last_orbit", None)
-        if last is None:
-            return None
+    def _predicted_sequence(self, hb, u, p):
+        """A seed for the exact orbit at the balance point (u, p) from the last orbits
+        found (``self._orbits``: (y, theta_peak, balance's theta_peak, sequence), y =
+        (theta1 / delta, scaled parameter), the continuation's coordinates): the nearest
+        orbit b within 2 % of the parameter range and, if another one a with the same
+        switching sequence is far enough from b (at least a quarter of the distance to
+        the new point), the secant prediction z_a + t (z_b - z_a) of the state at the
+        first switch and the durations, t the projection of y on the secant. Returns
+        (sequence or None, (theta_peak of b, tolerance, whether b's orbit is more than
+        1 % from its balance) or None): Newton from the
+        prediction finds the orbit continued from b, whose theta_peak may differ from
+        b's by four times the balance's change plus 5 % (a bound against a jump to
+        another orbit, not a measure of the balance's accuracy: where the truncated
+        balance is rough, near grazing of a secondary extremum, the exact orbit changes
+        faster than the balance), and b's scaled parameter."""
+        hist = getattr(self, "_orbits", None)
+        if not hist:
+            return None, None, None
+        y = np.array([hb.theta1(u) / self.delta, float(p)])
+        d = [float(np.linalg.norm(y - h[0])) for h in hist]
+        ib = int(np.argmin(d))
+        yb, pkb, hbb, seqb = hist[ib]
         span = (float(np.ptp(self.speeds)) if self.parameter == SPEED
                 else float(self.parameter_range[1] - self.parameter_range[0])) or 1.0
-        return last[1] if abs(last[0] - hb.parameter_value(p)) <= 0.02 * span else None
+        if abs(yb[1] - y[1]) * hb.parameter_scale > 0.02 * span:
+            return None, None, None
+        expect = (pkb, 4.0 * abs(hb.theta_peak(u) - hbb) + 0.05 * pkb, abs(pkb / hbb - 1) > 1e-2)
+        best = None
+        for ia, (ya, _, _, seqa) in enumerate(hist):
+            if ia == ib or not (np.array_equal(seqa[2], seqb[2]) and np.array_equal(seqa[3], seqb[3])):
+                continue
+            dab = float(np.linalg.norm(yb - ya))
+            if dab < 0.25 * d[ib] or dab == 0.0:
+                continue
+            if best is None or d[ia] < best[0]:
+                best = (d[ia], seqa, ya)
+        if best is None:
+            return seqb, expect, float(yb[1])
+        _, seqa, ya = best
+        t = float(np.clip(np.dot(y - ya, yb - ya) / np.dot(yb - ya, yb - ya), -1.0, 3.0))
+        tau = seqa[1] + t * (seqb[1] - seqa[1])
+        if np.any(tau <= 0):
+            return seqb, expect, float(yb[1])
+        return (seqa[0] + t * (seqb[0] - seqa[0]), tau, seqb[2], seqb[3]), expect, float(yb[1])
 
     def seed(self, amplitude, omega, value, hold_parameter: bool = False):
         """A harmonic-balance solution near the one-harmonic guess theta = ``amplitude``
@@ -200,23 +235,33 @@ class _Tracer:
             orb = None
             if self.opts.floquet:
                 try:
+                    prev, expect, p_prev = self._predicted_sequence(hb, u, p)
+                    # the balance's seed is tried too unless the neighbour's orbit was
+                    # not within 1 % of its balance either (the balance is rough there)
+                    rough = expect is not None and len(expect) > 2 and expect[2]
                     orb = exact_orbit(hb, u, p, tol=self.opts.shoot_tol, flow=lambda: self.flow(hb, p),
-                                      previous=self._previous_sequence(hb, p))
+                                      previous=prev, expected_peak=None if expect is None else expect[:2],
+                                      previous_parameter=p_prev, check_balance=not rough)
                 except (ValueError, np.linalg.LinAlgError, RuntimeError):
                     orb = None
             if orb is not None and orb.converged:
                 if orb.sequence is not None:
-                    self._last_orbit = (hb.parameter_value(p), orb.sequence)
+                    hist = getattr(self, "_orbits", [])
+                    y = np.array([hb.theta1(u) / self.delta, float(p)])
+                    self._orbits = (hist + [(y, orb.theta_peak, hb.theta_peak(u), orb.sequence)])[-6:]
                 x0, T = orb.state0, orb.period
                 if orb.parameter_value is not None:
                     pf = orb.parameter_value / hb.parameter_scale
                     out["exact_speed"], out["exact_value"] = hb.speed_at(pf), orb.parameter_value
+                hm = orb.half_multipliers
                 out.update(max_modulus=orb.max_modulus, exact_theta_peak=orb.theta_peak,
                            shot=1.0, multipliers=np.sort_complex(orb.multipliers[1:]),
-                           switching=float(orb.method.startswith("switching")))
+                           switching=float(orb.method.startswith("switching")),
+                           half_multipliers=np.full(N, np.nan + 0j) if hm is None else np.sort_complex(hm))
             else:
                 out.update(max_modulus=np.nan, exact_theta_peak=np.nan, shot=0.0,
-                           multipliers=np.full(N - 1, np.nan + 0j), switching=0.0)
+                           multipliers=np.full(N - 1, np.nan + 0j), switching=0.0,
+                           half_multipliers=np.full(N, np.nan + 0j))
             out["state0"], out["period"] = x0, T
             return out
 
@@ -247,6 +292,23 @@ class _Tracer:
                     return "period_doubling"
                 if np.sign(before.tangent[-1]) != np.sign(after.tangent[-1]):
                     return None        # the fold itself (already a special point)
+                nus = [v.monitor["half_multipliers"] for v in (before, after)]
+                if all(np.all(np.isfinite(nu)) for nu in nus):
+                    # a symmetric orbit: the half-period product's eigenvalue through +1
+                    # breaks the symmetry; through -1 it is a fold of symmetric orbits
+                    # (the exact orbit's fold, offset from the balance's by its truncation)
+                    # (which one crossed: the count outside the unit circle on each side
+                    # changes; the trivial nu = -1 left out)
+                    def outside(nu):
+                        nu = np.delete(nu, np.argmin(np.abs(nu + 1)))
+                        out = (np.abs(nu) > 1) & (np.abs(nu.imag) <= 1e-6 * np.abs(nu))
+                        return int(np.sum(out & (nu.real > 0))), int(np.sum(out & (nu.real < 0)))
+                    (pb, mb_), (pa, ma) = outside(nus[0]), outside(nus[1])
+                    if pb != pa:
+                        return "symmetry_breaking"
+                    if mb_ != ma:
+                        return "exact_fold"
+                return "branch_point"
                 return "branch_point"
             evs.append(Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify))
         return evs
@@ -307,7 +369,7 @@ class _Tracer:
 
 
 _ORBIT_KEYS = ("exact_speed", "exact_value", "max_modulus", "exact_theta_peak", "shot",
-               "multipliers", "switching", "state0", "period")
+               "multipliers", "switching", "state0", "period", "half_multipliers")
 
 
 class _LazyMonitor(Mapping):
@@ -380,12 +442,16 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
     period = mon["period"]
     sps = []
     seen = []
+    hb_folds = [float(sp.monitor["speed"]) for sp in br.special_points if sp.type == "fold" and sp.monitor]
     for sp in br.special_points:
         m = sp.monitor
         if not m:
             continue
+        if sp.type == "exact_fold" and any(abs(v - float(m["speed"])) <= 0.01 * abs(v) for v in hb_folds):
+            continue        # the exact orbit's turn at the balance's fold (offset by its truncation)
         sp_peak = max(abs(m["hb_theta_min"]), abs(m["hb_theta_max"]))
-        if sp.type in ("fold", "branch_point", "neimark_sacker", "period_doubling") and \
+        if sp.type in ("fold", "exact_fold", "branch_point", "symmetry_breaking", "neimark_sacker",
+                       "period_doubling") and \
                 np.all((bp < m["hb_theta_min"]) | (bp > m["hb_theta_max"]) |
                        (np.abs(np.abs(bp) - sp_peak) <= 1e-3 * np.abs(bp))):
             continue        # at or inside grazing: the turning of the neutral linear orbit
@@ -393,10 +459,14 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
         if sp.type == "grazing" and any(k[0] == "grazing" and abs(k[1] - key[1]) < 1e-3 * max(abs(key[1]), 1) for k in seen):
             continue
         seen.append(key)
-        d = {"type": sp.type, "speed": float(m["speed"]), "exact_speed": float(m["exact_speed"]),
+        d = {"type": "fold" if sp.type == "exact_fold" else sp.type, "speed": float(m["speed"]),
+             "exact_speed": float(m["exact_speed"]),
              "frequency_hz": float(1.0 / m["period"]),
              "theta_peak": float(max(abs(m["hb_theta_min"]), abs(m["hb_theta_max"]))),
              "located": bool(sp.located)}
+        if sp.type == "exact_fold":
+            d["note"] = ("a fold of the symmetric exact orbits (multiplier +1 of the half-period map) "
+                         "where the truncated balance has none")
         if tr.parameter != SPEED:
             d[tr.parameter] = float(m["value"])
         if "multipliers" in m and np.all(np.isfinite(m["multipliers"])):

@@ -15,7 +15,8 @@ import numpy as np
 _MARKERS = {"fold": ("o", "k", "fold"), "grazing": ("s", "tab:green", "grazing (theta_peak = delta)"),
             "neimark_sacker": ("D", "tab:red", "Neimark-Sacker"),
             "period_doubling": ("^", "tab:purple", "period doubling"),
-            "branch_point": ("*", "tab:orange", "branch point"), "hopf": ("v", "tab:blue", "Hopf")}
+            "branch_point": ("*", "tab:orange", "branch point"),
+            "symmetry_breaking": ("P", "tab:brown", "symmetry breaking"), "hopf": ("v", "tab:blue", "Hopf")}
 
 _STYLE = {True: ("-", 1.8), False: ("--", 1.4), None: ("-.", 0.9)}
 

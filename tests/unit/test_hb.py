@@ -149,7 +149,7 @@ def test_switching_time_orbit_equals_shooting_on_the_exact_flow(section):
     U = hb.speed_at(p)
     a = exact_orbit(hb, u, p)
     b = shoot(model, hinge, U, hb.state0(u, p), 2 * np.pi / hb.omega(u))
-    assert a.converged and a.method == "switching" and b.converged
+    assert a.converged and a.method.startswith("switching") and b.converged
     assert a.period == pytest.approx(b.period, rel=1e-10)
     assert np.sort(np.abs(a.multipliers)) == pytest.approx(np.sort(np.abs(b.multipliers)), abs=1e-7)
     assert a.theta_peak == pytest.approx(b.theta_peak, rel=1e-8)
@@ -182,3 +182,92 @@ def test_certificate_rejects_a_segment_that_leaves_its_region(section):
     longer[k] *= 1.2
     good, _, bad = F.certify_segments(flows, X, longer, regions, bp, end_tol=1e-12)
     assert not good and bad == k
+
+
+def _hb_sequence(hb, u, p, hinge):
+    """The balance's switching sequence: (state at the first switch, durations,
+    regions, breakpoint index of each switch)."""
+    q = hb.coefficients(u)
+    bp = np.asarray(hinge.breakpoints)
+    ph = fourier.crossing_phases(q, hb.harmonics, bp)
+    th = fourier.sample_matrix(hb.harmonics, ph) @ q
+    ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
+    mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
+    regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
+    dur = np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u)
+    return hb.states_at(u, p, ph[:1])[0], dur, regions, ilev
+
+
+def test_half_period_solve_equals_the_full_period_solve(section):
+    """Symmetric free-play: the orbit solved on its half period (closing condition
+    x_m = -x_0, switching_orbit(mirror=True)) is the full-period solve's orbit: the same
+    durations (1e-12 of the period), state at the first switch (1e-10) and multipliers
+    (the full monodromy is the square of the half product; 1e-9), and exact_orbit uses it."""
+    from lco_continuation.hb import floquet as F
+    from lco_continuation.hb.floquet import exact_orbit
+    from lco_continuation.model.piecewise import piecewise_system
+    model, hinge = section
+    hb, u, p = _hb_point(model, hinge)
+    system = piecewise_system(model, hb.speed_at(p), hinge)
+    assert F.mirror_symmetric(system) and F.half_wave(hb.coefficients(u), hb.harmonics)
+    xs, dur, regions, ilev = _hb_sequence(hb, u, p, hinge)
+    bp = np.asarray(hinge.breakpoints)
+    flows = F.region_flows(system)
+    x_f, tau_f, _, _, P_f, ok_f, _, _ = F.switching_orbit(flows, xs, dur, regions, bp[ilev], tol=1e-12)
+    h = F.half_sequence(dur, regions, ilev, len(system.A))
+    assert h is not None and h[0].size == dur.size // 2
+    x_h, tau_h, _, _, P_h, ok_h, _, _ = F.switching_orbit(flows, xs, h[0], h[1], bp[h[2]], tol=1e-12, mirror=True)
+    assert ok_f and ok_h
+    T = tau_f.sum()
+    assert np.max(np.abs(np.tile(tau_h, 2) - tau_f)) <= 1e-12 * T
+    assert np.linalg.norm(x_h - x_f) <= 1e-10 * np.linalg.norm(x_f)
+    mu_f = np.sort_complex(np.linalg.eigvals(P_f))
+    mu_h = np.sort_complex(np.linalg.eigvals(P_h @ P_h))
+    assert np.max(np.abs(mu_f - mu_h)) <= 1e-9 * np.abs(mu_f).max()
+    assert exact_orbit(hb, u, p).method.startswith("switching (half period")
+
+
+def test_mirror_symmetry_is_detected_only_where_it_holds(section):
+    """An asymmetric gap, or a balance with a mean (a biased orbit), is not solved on the
+    half period."""
+    from lco_continuation.hb import floquet as F
+    from lco_continuation.model.piecewise import piecewise_system
+    model, hinge = section
+    d = hinge.freeplay
+    assert F.mirror_symmetric(piecewise_system(model, 10.0, FreeplayBilinear(hinge.stiffness, d, 0.3)))
+    assert not F.mirror_symmetric(piecewise_system(model, 10.0, AsymmetricFreeplay(hinge.stiffness, -d, 1.5 * d)))
+    q = np.zeros(fourier.n_coefficients(5))
+    q[1], q[5] = d, 0.1 * d                     # first and third harmonics: half-wave
+    assert F.half_wave(q, 5)
+    q[0] = 1e-3 * d                             # a mean
+    assert not F.half_wave(q, 5)
+    q[0], q[3] = 0.0, 1e-3 * d                  # a second harmonic
+    assert not F.half_wave(q, 5)
+    assert F.half_sequence(np.array([1.0, 2.0, 1.0, 2.5]), np.array([1, 0, 1, 2]), np.array([1, 0, 0, 1]), 3) is None
+
+
+def test_a_vanishing_excursion_is_removed_across_the_half_period(section):
+    """_without_vanishing: an excursion (theta back across a gap edge for a short time)
+    whose duration Newton drives to zero is merged with its neighbours, also where it
+    sits at the end of a half-period sequence (its successor the mirrored first
+    segment): the sequence is rotated, the seed state advanced to the new first switch."""
+    from lco_continuation.hb import floquet as F
+    from lco_continuation.model.piecewise import piecewise_system
+    model, hinge = section
+    flows = F.region_flows(piecewise_system(model, 10.0, hinge))
+    x = np.linspace(-1, 1, model.n_states) * 1e-3
+    # half period: gap, below, gap excursion ... , below (short, vanishing), then the mirror
+    reg, lev = np.array([1, 0, 1, 0]), np.array([1, 0, 0, 0])
+    seed = np.array([3.0, 3.2, 0.3, 0.2])
+    shrunk = np.array([3.0, 3.2, 0.3, 0.01])
+    out = F._without_vanishing(flows, x, seed, shrunk, reg, lev, mirror=True)
+    assert out is not None
+    x1, reg1, lev1, dur1 = out
+    # rotated to start at segment 2 (the excursion first after it), the excursion
+    # (segment 3) merged with segment 2 and the mirrored segment 0: the half sequence
+    # (region 1 from the lower gap edge up to the upper one, region 2)
+    assert reg1.tolist() == [1, 2] and lev1.tolist() == [0, 1]
+    assert dur1 == pytest.approx([0.3 + 0.2 + 3.0, 3.2])
+    assert np.allclose(x1, flows[0].advance(flows[1].advance(x, 3.0), 3.2), rtol=1e-12, atol=0)
+    # nothing vanishes: no change
+    assert F._without_vanishing(flows, x, seed, seed, reg, lev, mirror=True) is None

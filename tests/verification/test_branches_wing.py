@@ -57,3 +57,74 @@ def test_wing_points_are_periodic_orbits_of_the_exported_model(wing):
             assert np.linalg.norm(xT - x0) <= 1e-6 * np.linalg.norm(x0), (b.id, i)
             checked += 1
     assert checked >= 6
+
+
+@pytest.fixture(scope="module")
+def lco3(wing, reference_wing_rfa):
+    """The study's LCO 3 (the describing-function family nearest 81 Hz), traced finely
+    (step bound 0.04: about 200 points over 199-300 m/s, as benchmarks/branches.py)."""
+    from dataclasses import replace
+    case = reference_wing_rfa[0]
+    model, hinge, _, df = wing
+    fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 81.0))
+    brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
+                            TraceOptions(harmonics=9, ds_max=0.04, max_points=600),
+                            df=replace(df, families=(fam,)))
+    assert len(brs) == 1
+    return brs[0]
+
+
+def test_lco3_has_an_exact_orbit_at_every_point(wing, lco3):
+    """Issue 5 acceptance 8's branch: an exact orbit with Floquet multipliers at every
+    point, the lower (unstable) part too, where the truncated balance is rough (excursions
+    across the gap edges appear and vanish along it); sampled points of both parts are
+    periodic orbits of the exported model (DOP853, 1e-6)."""
+    model, hinge, _, _ = wing
+    b = lco3
+    assert len(b) >= 150
+    assert b.shooting_converged.all()
+    assert all(s is not None for s in b.stable)
+    d = hinge.freeplay
+    lower = np.flatnonzero(b.theta_peak < 1.45 * d)
+    upper = np.flatnonzero(b.theta_peak > 2.0 * d)
+    assert lower.size >= 10 and upper.size >= 10
+    for idx in (lower, upper):
+        for i in idx[np.linspace(0, idx.size - 1, 3).astype(int)]:
+            xT = _integrate(model, hinge, b.speed[i], b.state0[i], b.period[i])
+            assert np.linalg.norm(xT - b.state0[i]) <= 1e-6 * np.linalg.norm(b.state0[i]), i
+
+
+def test_lco3_symmetry_breaking_pitchfork(wing, lco3):
+    """Between two symmetry-breaking points of LCO 3 (reported where the half-period
+    map's multiplier passes +1), near 203 and 207 m/s, the symmetric orbit
+    (theta(t + T/2) = -theta(t)) is unstable through a real multiplier above 1, and a
+    stable asymmetric LCO exists: time integration (exact flow) from the perturbed
+    symmetric orbit settles on it; it is a periodic orbit of the exported model (DOP853,
+    1e-6) with |theta_max + theta_min| well above round-off, and its multipliers are
+    inside the unit circle."""
+    from lco_continuation.hb.floquet import _flow, shoot
+    model, hinge, _, _ = wing
+    b = lco3
+    bps = sorted(sp["speed"] for sp in b.special_points if sp["type"] == "symmetry_breaking")
+    pair = [(u1, u2) for u1, u2 in zip(bps[:-1], bps[1:]) if 195 < u1 < u2 < 215]
+    assert pair, bps
+    U = 0.5 * sum(pair[0])
+    i = int(np.argmin(np.abs(b.speed - U) + 1e3 * (b.theta_peak < 1.6 * hinge.freeplay)))
+    flow = _flow(model, U, hinge)
+    sym = shoot(model, hinge, U, b.state0[i], b.period[i], flow=flow)
+    assert sym.converged and not sym.stable
+    half = flow.propagate(sym.state0, 0.5 * sym.period).x_end
+    assert np.linalg.norm(half + sym.state0) <= 1e-7 * np.linalg.norm(sym.state0)
+    mu = sym.multipliers[1:]
+    crit = mu[np.argmax(np.abs(mu))]
+    assert abs(crit.imag) < 1e-9 and crit.real > 1.0
+    w, V = np.linalg.eig(sym.monodromy)
+    v = np.real(V[:, int(np.argmin(np.abs(w - crit)))])
+    x = sym.state0 + 1e-3 * np.linalg.norm(sym.state0) * v / np.linalg.norm(v)
+    x = flow.propagate(x, 400 * sym.period, states=False).x_end
+    asym = shoot(model, hinge, U, x, sym.period, flow=flow)
+    assert asym.converged and asym.stable
+    lo, hi = asym.theta_range
+    assert abs(hi + lo) > 1e-2 * hinge.freeplay
+    xT = _integrate(model, hinge, U, asym.state0, asym.period)
+    assert np.linalg.norm(xT - asym.state0) <= 1e-6 * np.linalg.norm(asym.state0)
