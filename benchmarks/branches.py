@@ -5,13 +5,18 @@ timed, against the same amplitude curve obtained by time-integration sweeps
 prints both times and their ratio, and how the two amplitude curves agree.
 
     python benchmarks/branches.py [--case cases/bae2004_wing_freeplay.yaml] [--run DIR]
-        [--frequency 81] [--speed-max 300] [--points 200] [--sweep-speeds 25]
+        [--frequency 81] [--speed-max 300] [--points 200] [--sweep-speeds 25] [--harmonics H]
 
 The model is DIR/model.npz (made by ``lco run CASE --out DIR --only rfa`` if missing).
 The branch is the one seeded from the describing-function family whose frequency is
 nearest ``--frequency`` Hz (81 Hz: the study's LCO 3), over the case's speeds extended
-to ``--speed-max``; its step bound is reduced (x 0.7) until it has at least ``--points``
-points.
+to ``--speed-max``; its step bound is reduced (in proportion to the points missing)
+until it has at least ``--points`` points. H is the one at which this branch's balance is
+within 1 % of the exact orbits in theta_peak (found first, untimed, as the branches stage
+finds it: hb.tracing._converged_family), unless ``--harmonics`` is given. The timed
+work is the last trace: continuation, exact orbit and multipliers at every point,
+special points; the one-time import of the simulate package (scipy.signal) is done
+before the timing.
 The sweep integrates the exact piecewise-linear flow (H5's simulate, method "exact") at
 ``--sweep-speeds`` speeds spread over the branch's stable part, each from the previous
 speed's final state (the first from the branch's orbit scaled by 1.2), in chunks of 20
@@ -97,8 +102,9 @@ def load(args):
 
 
 def trace_one(model, hinge, speeds, fam, points, harmonics):
-    """The branch seeded from ``fam``, its step bound halved until >= ``points``
-    points; returns (LCOBranch, wall s, cpu s, ds_max)."""
+    """The branch seeded from ``fam``, its step bound reduced (in proportion to the
+    points missing) until it has >= ``points`` points; returns (LCOBranch, wall s,
+    cpu s, ds_max) of that last trace."""
     from lco_continuation.hb.tracing import TraceOptions, _to_lco, _Tracer
     ds_max = 0.25
     n = len(fam)
@@ -120,7 +126,7 @@ def trace_one(model, hinge, speeds, fam, points, harmonics):
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         if len(lco) >= points:
             return lco, wall, cpu, ds_max
-        ds_max *= 0.7
+        ds_max *= min(0.9, 0.97 * len(lco) / points)
     return lco, wall, cpu, ds_max
 
 
@@ -171,7 +177,8 @@ def main(argv=None):
     ap.add_argument("--speed-max", type=float, default=300.0)
     ap.add_argument("--points", type=int, default=200)
     ap.add_argument("--sweep-speeds", type=int, default=25)
-    ap.add_argument("--harmonics", type=int, default=9)
+    ap.add_argument("--harmonics", type=int, default=None,
+                    help="H (default: by convergence for the branch, as the branches stage)")
     ap.add_argument("--synthetic", action="store_true")
     a = ap.parse_args(argv)
     warnings.simplefilter("ignore", RuntimeWarning)
@@ -190,6 +197,16 @@ def main(argv=None):
     else:
         fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - a.frequency))
     print(f"family {fam.id} ({fam.mode}), {fam.frequency_hz.min():.1f}-{fam.frequency_hz.max():.1f} Hz")
+    if a.harmonics is None:
+        # the H at which this branch's balance is within 1 % of the exact orbits (as the
+        # branches stage chooses it; not timed)
+        from lco_continuation.hb.tracing import TraceOptions, _converged_family
+        t0 = time.perf_counter()
+        conv = _converged_family(model, hinge, speeds, fam, [], TraceOptions(harmonics=None), lambda m: None)
+        a.harmonics = conv.harmonics
+        rec = "; ".join(", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in r.items())
+                        for r in conv.harmonic_convergence)
+        print(f"harmonics by convergence: H = {a.harmonics} ({rec}; {time.perf_counter() - t0:.1f} s, not timed)")
     lco, wall, cpu, ds_max = trace_one(model, hinge, speeds, fam, a.points, a.harmonics)
     n = len(lco)
     shot = int(lco.shooting_converged.sum())

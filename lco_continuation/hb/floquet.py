@@ -167,8 +167,10 @@ def shoot(model, hinge, speed: float, x_guess, period_guess: float, tol: float =
     converged = res_norm < tol
     if converged:
         reason = ""
-    if Mono is None:
+    if Mono is None or not np.all(np.isfinite(Mono)):
         mult = np.full(N, np.nan + 0j)
+        if converged:
+            converged, reason = False, "the monodromy overflowed"
     else:
         mult = _ordered_multipliers(Mono)
     maxmod = float(np.max(np.abs(mult[1:]))) if N > 1 else 0.0
@@ -250,17 +252,18 @@ class RegionFlow:
                             np.maximum(1.0, np.exp(np.minimum(self.lam.real * tau, 700.0)))))
 
 
-def region_flows(system, max_condition: float = 1e8, known=None):
+def region_flows(system, max_condition: float = 1e8, known=None, scale=None):
     """One :class:`RegionFlow` per region of ``system``; regions with the same matrix
-    share its eigendecomposition, and ``known`` (A.tobytes() -> modal.Modes) supplies
-    decompositions already computed (the harmonic balance's A_ref)."""
+    share its eigendecomposition, ``known`` (A.tobytes() -> modal.Modes) supplies
+    decompositions already computed (the harmonic balance's A_ref), ``scale`` a
+    balancing scale (modal.modes)."""
     out, cache = [], dict(known or {})
     C = np.asarray(system.C, float)
     for A, c in zip(system.A, system.c):
         A = np.asarray(A, float)
         key = A.tobytes()
         if key not in cache:
-            cache[key] = modal.modes(A)
+            cache[key] = modal.modes(A, scale)
         out.append(RegionFlow(A, np.asarray(c, float), C, cache[key], max_condition))
     return out
 
@@ -368,11 +371,11 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
     step shrinks a duration by more than 90 % (near grazing the excursions beyond the
     gap are short and the harmonic-balance seed of their durations rough).
 
-    ``parameter = (p0, at, hold)`` frees the system's parameter (near a fold the orbit
-    at a fixed parameter is singular or does not exist): ``at(p) -> (flows, levels)``,
-    and the duration of segment ``hold`` is held instead (the time spent in one region
-    measures the amplitude); the parameter column of the Jacobian is a forward
-    difference.
+    ``parameter = (p0, at, hold[, target])`` frees the system's parameter (near a fold
+    the orbit at a fixed parameter is singular or does not exist): ``at(p) -> (flows,
+    levels)``, and the duration of segment ``hold`` is held instead, at its seed value or
+    at ``target`` (the time spent in one region measures the amplitude); the parameter
+    column of the Jacobian is a forward difference.
 
     ``mirror``: the orbit is symmetric under x -> -x (an odd hinge law, e.g. symmetric
     free-play: theta(t + T/2) = -theta(t)), and the sequence given is its first half;
@@ -400,6 +403,7 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
     X, P = None, np.eye(N)
     prev = None                  # (x0, tau, p, merit, dz, alpha) of the last accepted iterate
     halvings = 0
+    pcol = None                  # the parameter column of the Jacobian (parameter freed)
     with np.errstate(over="ignore", invalid="ignore"):
         for it in range(1, max_iter + 1):
             F, J, X, P = _segments(flows, regions, L, x0, tau, sign)
@@ -445,14 +449,19 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
                 break
             halvings = 0
             if p is not None:
-                h = 1e-7 * max(abs(p), 1.0)
-                fl2, L2 = parameter[1](p + h)
-                F2 = _segments(fl2, regions, np.asarray(L2, float), x0, tau, sign)[0]
+                if pcol is None or it % 3 == 1:
+                    # the parameter column by a forward difference (two eigendecompositions),
+                    # kept for two iterations (a chord: it changes slowly)
+                    h = 1e-7 * max(abs(p), 1.0)
+                    fl2, L2 = parameter[1](p + h)
+                    F2 = _segments(fl2, regions, np.asarray(L2, float), x0, tau, sign)[0]
+                    pcol = (F2 - F) / h
                 Jx = np.zeros((N + m + 1, N + m + 1))
                 Jx[:N + m, :N + m] = J
-                Jx[:N + m, -1] = (F2 - F) / h
+                Jx[:N + m, -1] = pcol
                 Jx[-1, N + parameter[2]] = 1.0
-                J, F = Jx, np.append(F, 0.0)
+                target = parameter[3] if len(parameter) > 3 and parameter[3] is not None else None
+                J, F = Jx, np.append(F, 0.0 if target is None else tau[parameter[2]] - target)
             try:
                 dz = np.linalg.solve(J, -F)
             except np.linalg.LinAlgError:
@@ -486,7 +495,7 @@ def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 6
 
     On segment k the distances of theta to the region's breakpoints, d(t) >= 0, are
     sampled with their derivatives (``samples`` per period of the orbit, at least 8 per
-    segment). On a sample interval [t_a, t_b], |theta''| <= K_ab = sum_j |w_j lam_j^2|
+    segment and 8 per cycle of the fastest mode contributing to theta'). On a sample interval [t_a, t_b], |theta''| <= K_ab = sum_j |w_j lam_j^2|
     max(e^{Re lam_j t_a}, e^{Re lam_j t_b}) (theta = theta_eq + Re sum w_j e^{lam_j t},
     :class:`RegionFlow`; the bound of each interval, so fast decaying modes excited at a
     switch count only where they are alive), hence d(t_a + s) >= d(t_a) + d'(t_a) s -
@@ -495,16 +504,22 @@ def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 6
     transversally). Intervals that fail are bisected up to ``max_depth`` times;
     ``end_tol`` (rad) is how far from its breakpoint a segment may end (the switching
     residual). Returns ``(certified, (theta_min, theta_max), k)`` with the extremes of
-    theta over the orbit (extreme samples refined by Newton on theta' = 0) and the first
-    segment not certified (None if all are)."""
+    theta over the orbit (:func:`_segment_extreme`) and the first segment not certified
+    (None if all are)."""
     bp = np.asarray(breakpoints, float)
     T = float(np.sum(durations))
-    lo_best, hi_best = (np.inf, None), (-np.inf, None)
+    lo_best, hi_best = np.inf, -np.inf
+    samples_k = []
     for k, r in enumerate(regions):
         fl = flows[r]
         tau = float(durations[k])
         w = fl.weights(X[k])
-        n = int(max(8, np.ceil(samples * tau / T)))
+        # at least 8 samples per cycle of the fastest mode that contributes to theta'
+        # (a switch excites the high modes: ripples near the peak)
+        wl = np.abs(w * fl.lam)
+        sig = wl >= 1e-4 * wl.max() if wl.size and wl.max() > 0 else np.zeros(wl.size, bool)
+        fmax = float(np.abs(fl.lam.imag[sig]).max()) / (2 * np.pi) if sig.any() else 0.0
+        n = int(min(4096, max(8, np.ceil(samples * tau / T), np.ceil(8 * tau * fmax))))
         t = np.linspace(0.0, tau, n + 1)
         th, dth, _ = fl.theta(w, t)
         lo = bp[r - 1] if r > 0 else None
@@ -514,13 +529,52 @@ def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 6
                 continue
             if not _inside(fl, w, t, sg * (th - b), sg * dth, b, sg, max_depth, end_tol):
                 return False, (np.nan, np.nan), k
-        j = int(np.argmin(th))
-        if th[j] < lo_best[0]:
-            lo_best = (th[j], (fl, w, t[j], t[max(j - 1, 0)], t[min(j + 1, n)]))
-        j = int(np.argmax(th))
-        if th[j] > hi_best[0]:
-            hi_best = (th[j], (fl, w, t[j], t[max(j - 1, 0)], t[min(j + 1, n)]))
-    return True, (_refine_extremum(*lo_best, False), _refine_extremum(*hi_best, True)), None
+        samples_k.append((fl, w, t, th, dth))
+    # the extremes: refined on the segments whose extreme samples are within 5 % of the
+    # range of the orbit's extreme samples (the others cannot hold the extreme)
+    smin = np.array([v[3].min() for v in samples_k])
+    smax = np.array([v[3].max() for v in samples_k])
+    span = float(smax.max() - smin.min())
+    for k in np.flatnonzero(smin <= smin.min() + 0.05 * span):
+        lo_best = min(lo_best, _segment_extreme(*samples_k[k], False))
+    for k in np.flatnonzero(smax >= smax.max() - 0.05 * span):
+        hi_best = max(hi_best, _segment_extreme(*samples_k[k], True))
+    return True, (lo_best, hi_best), None
+
+
+def _segment_extreme(fl, w, t, th, dth, is_max: bool, keep: int = 3) -> float:
+    """The largest (``is_max``) or smallest theta on a segment from its samples: the
+    end samples and, of the sample intervals where theta' changes sign the right way,
+    the ``keep`` with the most extreme samples, each refined by Newton iterations on
+    theta' = 0 safeguarded by the shrinking bracket (all at once; a ripple of the high
+    modes may put the extreme sample on a neighbouring local extremum)."""
+    sg = 1.0 if is_max else -1.0
+    y, dy = sg * th, sg * dth
+    best = float(max(y[0], y[-1]))
+    idx = np.flatnonzero((dy[:-1] > 0) & (dy[1:] < 0))
+    if idx.size == 0:
+        return sg * float(max(best, y.max()))
+    idx = idx[np.argsort(-np.maximum(y[idx], y[idx + 1]))[:keep]]
+    best = max(best, float(np.max(y[idx])), float(np.max(y[idx + 1])))
+    lo, hi = t[idx].copy(), t[idx + 1].copy()
+    dlo, dhi = dy[idx], dy[idx + 1]
+    x = lo - dlo * (hi - lo) / (dhi - dlo)
+    # theta is stationary at the root: a location error dt changes it by theta'' dt^2 / 2
+    tol = 1e-9 * max(float(t[-1]), 1e-300)
+    for _ in range(12):
+        _, d1, d2 = fl.theta(w, x)
+        d1, d2 = sg * d1, sg * d2
+        left = d1 > 0                       # the root lies above x
+        lo, hi = np.where(left, x, lo), np.where(left, hi, x)
+        nz = d2 != 0
+        xn = np.where(nz, x - d1 / np.where(nz, d2, 1.0), 0.5 * (lo + hi))
+        bad = ~np.isfinite(xn) | (xn <= lo) | (xn >= hi)
+        xn = np.where(bad, 0.5 * (lo + hi), xn)
+        done = np.abs(xn - x) <= tol
+        x = xn
+        if np.all(done):
+            break
+    return sg * max(best, float(np.max(sg * fl.theta(w, x, order=0)[0])))
 
 
 def _excursions(fl, w, tau, lo, hi, n: int = 4000):
@@ -589,29 +643,9 @@ def _inside(fl, w, t, d, dd, b, sg, depth, end_tol):
     return False
 
 
-def _refine_extremum(value, where, is_max):
-    """Newton on theta'(t) = 0 from the extreme sample, kept within its neighbours; the
-    better of the sample and the refined value."""
-    fl, w, t, a, b = where
-    x = t
-    for _ in range(20):
-        _, d1, d2 = fl.theta(w, [x])
-        if d2[0] == 0:
-            break
-        xn = x - d1[0] / d2[0]
-        if not a <= xn <= b:
-            break
-        done = abs(xn - x) <= 4 * np.finfo(float).eps * max(abs(b), 1e-300)
-        x = xn
-        if done:
-            break
-    v = float(fl.theta(w, [x], order=0)[0][0])
-    return max(v, value) if is_max else min(v, value)
-
-
 def exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, refine_harmonics: int = 27,
                 previous=None, expected_peak=None, previous_parameter=None,
-                check_balance: bool = True) -> PeriodicOrbit:
+                check_balance: bool = True, near_fold: bool = False) -> PeriodicOrbit:
     """Exact periodic orbit near the harmonic-balance point ``(u, p)`` of ``hb``, with
     its Floquet multipliers (see :func:`_exact_orbit`). If it is not found from the
     balance with H harmonics, the balance is solved again at the same parameter with
@@ -620,18 +654,25 @@ def exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, refine_harmonics: int =
     :attr:`PeriodicOrbit.sequence` of a nearby point's orbit (along a branch), tried
     first as the seed (e.g. predicted from the last orbits along the branch); the orbit
     it gives is kept if its period is within 0.5 % of the balance's and its theta_peak
-    within 1 % of the balance's or, with ``expected_peak = (value, tolerance)`` (rad),
-    within the tolerance of the value predicted by continuity (where the truncated
-    balance is rough, the exact orbit continued from its neighbours is the branch's).
+    within 1 % of the balance's or, with ``expected_peak = (value, tolerance[,
+    balance's change])`` (rad), within the tolerance of the neighbour's value (where
+    the truncated balance is rough, the exact orbit continued from its neighbours is the
+    branch's) -- and, if the balance's theta_peak changed from the neighbour's by the
+    third entry and that is more than 1 % of it, the orbit's by at least a tenth of it
+    (not the neighbour's orbit found again).
     ``previous_parameter``: the (scaled) parameter of ``previous``; if Newton from it
     fails, the orbit is carried from there to ``p`` in substeps
     (:func:`_parameter_homotopy`). An orbit continued from ``previous`` that is not
     within 1 % of the balance is kept only if the balance's own seed gives none that
     is (near a fold the neighbour's seed may find the other orbit of the same speed);
     ``check_balance=False`` skips that trial (the tracer's choice where the neighbour's
-    orbit was not within 1 % of its balance either: the balance is rough there)."""
+    orbit was not within 1 % of its balance either: the balance is rough there).
+    ``near_fold``: the branch is steep in the parameter here (the tracer's secant), so
+    that a failed solve from ``previous`` is retried with the parameter free before the
+    homotopy in it."""
     orb = _exact_orbit(hb, u, p, tol, flow, previous, expected_peak=expected_peak,
-                       previous_parameter=previous_parameter, check_balance=check_balance)
+                       previous_parameter=previous_parameter, check_balance=check_balance,
+                       near_fold=near_fold)
     if orb.converged or hb.harmonics >= refine_harmonics:
         return orb
     from dataclasses import replace
@@ -655,7 +696,7 @@ def exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, refine_harmonics: int =
 
 def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                  fallbacks: bool = True, expected_peak=None, previous_parameter=None,
-                 check_balance: bool = True) -> PeriodicOrbit:
+                 check_balance: bool = True, near_fold: bool = False) -> PeriodicOrbit:
     """Exact periodic orbit near the harmonic-balance point ``(u, p)`` of ``hb``
     (:class:`~lco_continuation.hb.problem.HarmonicBalance`), with its Floquet
     multipliers.
@@ -687,6 +728,9 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
     bp = np.asarray(hinge.breakpoints, float)
     system = piecewise_system(hb.model, U, hinge)
     N = system.n_states
+    if flow is None:
+        def flow():                              # made only if a fallback needs it
+            return _flow(hb.model, U, hinge)
     if not (np.isfinite(w) and w > 0 and np.all(np.isfinite(q))):
         return PeriodicOrbit(np.full(N, np.nan), np.nan, np.full(N, np.nan + 0j), np.nan, False, np.nan,
                              (np.nan, np.nan), False, np.inf, 0, "no harmonic-balance orbit (omega <= 0)",
@@ -694,7 +738,7 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
     ph = fourier.crossing_phases(q, hb.harmonics, bp)
     reason = ""
     A_ref, md = hb.reference_modes(p)
-    flows = region_flows(system, known={A_ref.tobytes(): md}) if ph.size >= 2 else None
+    flows = region_flows(system, known={A_ref.tobytes(): md}, scale=hb.balance_scale) if ph.size >= 2 else None
     if flows is not None and all(f.ok for f in flows):
         th = fourier.sample_matrix(hb.harmonics, ph) @ q
         ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
@@ -713,44 +757,72 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
             h = half_sequence(dur, regions, ilev, R)
             return None if h is None else (xs,) + h
         seeds = [prepared(xs, dur, regions, ilev)]
+        previous_dtau = None
+        previous_neighbour = None
         if previous is not None:
             # a nearby point's exact orbit first (its sequence may be refined beyond the
             # balance's; the high modes make the switching-time problem strongly
             # nonlinear in the durations, so the closer seed matters)
-            x_p, tau_p, reg_p, lev_p = previous
+            x_p, tau_p, reg_p, lev_p = previous[:4]
             if abs(np.sum(tau_p) - np.sum(dur)) <= 0.05 * np.sum(dur):
                 sp = prepared(np.array(x_p, float), np.array(tau_p, float), np.array(reg_p), np.array(lev_p))
                 if sp is not None:
                     seeds.insert(0, sp)
+                    # the durations' change along the branch (a secant), if given
+                    dtau = None if len(previous) < 5 or previous[4] is None else np.asarray(previous[4], float)
+                    if dtau is not None:
+                        dtau = dtau[:sp[1].size] if dtau.size in (sp[1].size, 2 * sp[1].size) else None
+                    previous_dtau = dtau
+                    # the neighbour's durations and the balance's sequence at its point
+                    nb = previous[5] if len(previous) > 5 else None
+                    if nb is not None:
+                        tb, db, rb = (np.asarray(v) for v in nb)
+                        if mirror:
+                            h2 = rb.size // 2
+                            nb = (tb[:tb.size // 2], db[:h2], rb[:h2]) if rb.size % 2 == 0 and \
+                                np.array_equal(rb[h2:], R - 1 - rb[:h2]) else None
+                    previous_neighbour = nb
+
+        def at(pp, ilev):
+            h = hb.hinge_at(pp)
+            return (region_flows(piecewise_system(hb.model, hb.speed_at(pp), h), scale=hb.balance_scale),
+                    np.asarray(h.breakpoints, float)[ilev])
         flows0, bp0 = flows, bp
+        balance_seq = seeds[-1]
         it = 0
         candidate = None
         for iseed, (xs, dur, regions, ilev) in enumerate(seeds):
             from_balance = iseed == len(seeds) - 1
             for _round in range(4):
                 flows, bp = flows0, bp0
-                # a neighbour's orbit is a close seed: Newton may take more (damped) steps
-                x0, tau, pf, X, Mono, ok, err, it1 = switching_orbit(flows, xs, dur, regions, bp[ilev], tol=tol,
-                                                                     mirror=mirror,
-                                                                     max_iter=8 if from_balance else 16)
+                if near_fold and not from_balance and _round == 0:
+                    # next to a fold the neighbour's orbit is continued with the parameter
+                    # free (at the point's parameter the exact orbit may not exist)
+                    hold, targets = _hold(dur, regions, balance_seq, previous_dtau, hinge, previous_neighbour)
+                    x0, tau, pf, X, Mono, ok, err, it1 = _freed(flows, xs, dur, regions, ilev, bp, p, tol, mirror,
+                                                                lambda pp, ilev=ilev: at(pp, ilev), hold, targets)
+                    if ok:
+                        flows, _ = at(pf, ilev)
+                        bp = np.asarray(hb.hinge_at(pf).breakpoints, float)
+                    else:
+                        pf = None
+                else:
+                    # a neighbour's orbit is a close seed: Newton may take more (damped) steps
+                    x0, tau, pf, X, Mono, ok, err, it1 = switching_orbit(flows, xs, dur, regions, bp[ilev],
+                                                                         tol=tol, mirror=mirror,
+                                                                         max_iter=8 if from_balance else 16)
                 it += it1
                 if not ok and np.all(tau > 0) and from_balance and candidate is None:
                     # the parameter free, the balance's longest segment held (the time in
                     # one region measures the amplitude of this point, not another's)
-                    def at(pp, ilev=ilev):
-                        h = hb.hinge_at(pp)
-                        return (region_flows(piecewise_system(hb.model, hb.speed_at(pp), h)),
-                                np.asarray(h.breakpoints, float)[ilev])
-                    x0, tau, pf, X, Mono, ok, err, it2 = switching_orbit(
-                        flows, xs, dur, regions, bp[ilev], tol=tol, max_iter=12,
-                        parameter=(float(p), at, int(np.argmax(dur))), mirror=mirror)
+                    x0, tau, pf, X, Mono, ok, err, it2 = _freed(flows, xs, dur, regions, ilev, bp, p, tol, mirror,
+                                                                lambda pp, ilev=ilev: at(pp, ilev), int(np.argmax(dur)))
                     it += it2
-                    if ok and abs(pf - p) > 0.005 * max(abs(p), 1e-12):
-                        # the freed parameter went far: not the exact counterpart of this point
-                        ok = False
                     if ok:
-                        flows, _ = at(pf)
+                        flows, _ = at(pf, ilev)
                         bp = np.asarray(hb.hinge_at(pf).breakpoints, float)
+                    else:
+                        pf = None
                 if not ok:
                     coarse = _without_vanishing(flows, xs, dur, tau, regions, ilev, mirror)
                     if coarse is not None:
@@ -758,12 +830,35 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                         continue
                     if from_balance or previous_parameter is None:
                         break
-                    # the neighbour's orbit carried to this point's parameter in substeps
-                    hom = _parameter_homotopy(hb, (xs, dur, regions, ilev), previous_parameter, p, tol, mirror)
-                    if hom is None:
+                    # the neighbour's orbit carried to this point's parameter in substeps,
+                    # or, past a fold of the exact orbits (offset from the balance's), the
+                    # parameter free and the duration that varies most along the branch
+                    # held; near a fold of the balance (``near_fold``) the latter first
+                    hold, targets = _hold(dur, regions, balance_seq, previous_dtau, hinge, previous_neighbour)
+                    found = None
+                    for how in (("freed", "homotopy") if near_fold else ("homotopy", "freed")):
+                        if how == "homotopy":
+                            hom = _parameter_homotopy(hb, (xs, dur, regions, ilev), previous_parameter, p, tol,
+                                                      mirror)
+                            if hom is not None:
+                                found = hom[:6] + (None,) + hom[6:]
+                        else:
+                            x0, tau_f, pf, X, Mono, ok_f, err, it2 = _freed(
+                                flows, xs, dur, regions, ilev, bp, p, tol, mirror,
+                                lambda pp, ilev=ilev: at(pp, ilev), hold, targets)
+                            it += it2
+                            if ok_f:
+                                found = (at(pf, ilev)[0], X, tau_f, regions, ilev, Mono, pf, err, 0)
+                        if found is not None:
+                            break
+                    if found is None:
                         break
-                    flows, X, tau, regions, ilev, Mono, err, it2 = hom
+                    flows, X, tau, regions, ilev, Mono, pf_found, err, it2 = found
                     it += it2
+                    ok = True
+                    pf = pf_found            # None: at the point's parameter (homotopy)
+                    if pf is not None:
+                        bp = np.asarray(hb.hinge_at(pf).breakpoints, float)
                 good, rng, kbad = certify_segments(flows, X, tau, regions, bp, samples=32 if mirror else 64,
                                                    end_tol=10 * tol * float(np.abs(bp).max()))
                 if good:
@@ -773,10 +868,10 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                         Monof = Mono @ Mono
                     else:
                         Xf, tauf, regf, levf, Monof = X, tau, regions, ilev, Mono
-                    orb = _switching_result(flows, Xf, tauf, regf, levf, Monof, ph, N, err, it, pf, hb, rng)
+                    orb = _switching_result(flows, Xf, tauf, regf, levf, Monof, ph, N, err, it, pf, hb, rng,
+                                            half=Mono if mirror else None)
                     if mirror:
                         object.__setattr__(orb, "method", "switching (half period, symmetric)")
-                        object.__setattr__(orb, "half_multipliers", np.linalg.eigvals(Mono))
                     near = abs(orb.theta_peak / hb.theta_peak(u) - 1) <= 1e-2
                     if from_balance:
                         # the balance's own orbit, unless it is not within 1 % of the
@@ -785,7 +880,11 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
                     if abs(orb.period * w / (2 * np.pi) - 1) <= 5e-3:
                         if near:
                             return orb
-                        if expected_peak is not None and abs(orb.theta_peak - expected_peak[0]) <= expected_peak[1]:
+                        moved = expected_peak is None or len(expected_peak) < 3 or \
+                            expected_peak[2] <= 0.01 * expected_peak[0] or \
+                            abs(orb.theta_peak - expected_peak[0]) >= 0.1 * expected_peak[2]
+                        if expected_peak is not None and moved and \
+                                abs(orb.theta_peak - expected_peak[0]) <= expected_peak[1]:
                             # continued from the neighbour but not within 1 % of the
                             # balance: where the balance is rough this is the branch's
                             # orbit; near a fold it may be the other orbit of this speed,
@@ -881,7 +980,7 @@ def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2, start=None):
     except (RuntimeError, ValueError):
         return None
     A_ref, md = hb.reference_modes(p)
-    flows = region_flows(system, known={A_ref.tobytes(): md})
+    flows = region_flows(system, known={A_ref.tobytes(): md}, scale=hb.balance_scale)
     bp = np.asarray(system.breakpoints, float)
     x0, tau, _, X, Mono, ok, err, it = switching_orbit(flows, xs, dur, regions, bp[ilev], tol=tol)
     if not ok:
@@ -908,6 +1007,75 @@ def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2, start=None):
                          float(max(abs(rng[0]), abs(rng[1]))), tuple(rng), True, err, it,
                          "", "switching (flow-seeded)", Mono, None,
                          (X[0].copy(), tau.copy(), np.array(regions), np.array(ilev)))
+
+
+def balance_sequence(hb, u, p):
+    """The balance's switching sequence over one period: ``(durations, regions)`` from
+    its crossing phases (empty if theta crosses no breakpoint)."""
+    from . import fourier
+    q = hb.coefficients(u)
+    bp = np.asarray(hb.hinge_at(p).breakpoints, float)
+    ph = fourier.crossing_phases(q, hb.harmonics, bp)
+    if ph.size < 2:
+        return np.zeros(0), np.zeros(0, int)
+    mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
+    regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
+    return np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u), regions
+
+
+def _hold(dur, regions, balance_seq, dtau, hinge, neighbour=None):
+    """Which duration a parameter-free solve from a neighbour's orbit holds, and the
+    values tried for it: ``(k, [target, ...])``, None meaning its seed value. Where the
+    neighbour's switching sequence is the balance's, k is the longest segment outside
+    the gap (the region of least hinge stiffness); else the duration that varies most
+    along the branch (``dtau``), or the longest. Targets: first the neighbour's
+    duration plus the balance's change of it from the neighbour's point to this one
+    (``neighbour = (its durations, the balance's durations and regions there)``, same
+    sequences: the exact orbit moves as the balance does, also where the branch is
+    vertical in the parameter or at a fold), then the seed value, then the balance's
+    own duration."""
+    reg = np.asarray(regions)
+    same = balance_seq is not None and np.array_equal(reg, balance_seq[2])
+    if same:
+        gap = int(np.argmin(np.abs(np.asarray(hinge.slopes, float))))
+        out = np.flatnonzero(reg != gap)
+        k = int(out[np.argmax(np.asarray(dur)[out])]) if out.size else int(np.argmax(dur))
+    elif dtau is not None and np.asarray(dtau).size == np.asarray(dur).size and np.any(dtau):
+        k = int(np.argmax(np.abs(dtau)))
+    else:
+        k = int(np.argmax(dur))
+    targets = []
+    if neighbour is not None and same:
+        tau_b, dur_bal_b, reg_bal_b = (np.asarray(v) for v in neighbour)
+        if np.array_equal(reg_bal_b[:reg.size], reg) and tau_b.size >= reg.size and dur_bal_b.size >= reg.size:
+            targets.append(float(tau_b[k] + (balance_seq[1][k] - dur_bal_b[k])))
+    targets.append(None)
+    if same:
+        targets.append(float(balance_seq[1][k]))
+    return k, targets
+
+
+def _freed(flows, xs, dur, regions, ilev, bp, p, tol, mirror, at, hold, targets=(None,)):
+    """:func:`switching_orbit` with the parameter free and segment ``hold``'s duration
+    held at each of ``targets`` in turn (None: its seed value) until one converges,
+    from the seed (xs, dur);
+    not converged if the parameter moved by more than 0.5 % (then it is not the exact
+    counterpart of the point), or, held at the seed value, if the seed itself solved the
+    equations at another parameter (the seed's own orbit again, which nothing ties to
+    this point)."""
+    its = 0
+    for tgt in targets:
+        x0, tau, pf, X, Mono, ok, err, it = switching_orbit(flows, xs, dur, regions, bp[ilev], tol=tol, max_iter=12,
+                                                            parameter=(float(p), at, hold, tgt), mirror=mirror)
+        its += it
+        if ok and abs(pf - p) > 0.005 * max(abs(p), 1e-12):
+            ok = False
+        if ok and tgt is None and np.max(np.abs(tau - dur)) <= 1e-7 * float(np.sum(dur)) and \
+                abs(pf - p) > 1e-6 * max(abs(p), 1e-12):
+            ok = False       # the seed's own orbit found again: nothing ties it to this point
+        if ok:
+            break
+    return x0, tau, pf, X, Mono, ok, err, its
 
 
 def _solve_sequence(flows, xs, dur, regions, ilev, bp, tol, mirror, max_iter=16, rounds=4):
@@ -957,7 +1125,7 @@ def _parameter_homotopy(hb, seq, p_from, p_to, tol, mirror, substeps=(4, 12)):
         for j in range(1, n + 1):
             pp = p_from + (p_to - p_from) * j / n
             h = hb.hinge_at(pp)
-            flows = region_flows(piecewise_system(hb.model, hb.speed_at(pp), h))
+            flows = region_flows(piecewise_system(hb.model, hb.speed_at(pp), h), scale=hb.balance_scale)
             if not all(f.ok for f in flows):
                 return None
             x_seed, d_seed = xs, dur
@@ -1002,7 +1170,7 @@ def _without_vanishing(flows, xs, seed_dur, tau, regions, ilev, mirror: bool = F
         j, flip = k % m, (k // m) % 2 == 1 and mirror
         return (R - 1 - reg[j], R - 2 - lev[j]) if flip else (reg[j], lev[j])
     cand = [k for k in range(m)
-            if nb(k - 1 + m)[0] == nb(k + 1)[0] and nb(k)[1] == nb(k + 1)[1] and d0[k] < short * T and
+            if nb(k - 1)[0] == nb(k + 1)[0] and nb(k)[1] == nb(k + 1)[1] and d0[k] < short * T and
             tau[k] < shrink * d0[k]]
     if not cand:
         return None
@@ -1020,10 +1188,12 @@ def _without_vanishing(flows, xs, seed_dur, tau, regions, ilev, mirror: bool = F
     return x, reg[keep], lev[keep], dur
 
 
-def _switching_result(flows, X, tau, regions, ilev, Mono, ph, N, err, it, pf, hb, rng):
+def _switching_result(flows, X, tau, regions, ilev, Mono, ph, N, err, it, pf, hb, rng, half=None):
     """The PeriodicOrbit of a certified switching-time solution, with state0 at the
     harmonic-balance phase zero: (2 pi - phi_0) / omega after the first switch in
-    harmonic-balance time, in proportion on the exact orbit."""
+    harmonic-balance time, in proportion on the exact orbit. ``half``: the half-period
+    product of a mirror-symmetric orbit (Mono is its square): the multipliers are the
+    squares of its eigenvalues, which are kept as ``half_multipliers``."""
     T = float(tau.sum())
     t_star = (2 * np.pi - ph[0]) / (2 * np.pi) * T
     starts = np.concatenate([[0.0], np.cumsum(tau)[:-1]])
@@ -1036,13 +1206,14 @@ def _switching_result(flows, X, tau, regions, ilev, Mono, ph, N, err, it, pf, hb
     Pa = fl.transition(t_star - starts[j]) @ Pa
     # the monodromy from state0: Pa M Pa^-1 (similar: same multipliers)
     Mono0 = Pa @ np.linalg.solve(Pa.T, Mono.T).T
-    mult = _ordered_multipliers(Mono0)
+    nu = None if half is None else np.linalg.eigvals(half)
+    mult = _ordered_multipliers(Mono0, None if nu is None else nu * nu)
     maxmod = float(np.max(np.abs(mult[1:]))) if N > 1 else 0.0
     return PeriodicOrbit(x_star, T, mult, maxmod, bool(maxmod < 1.0),
                          float(max(abs(rng[0]), abs(rng[1]))), tuple(rng), True, err,
                          it, "", "switching", Mono0,
                          None if pf is None else hb.parameter_value(pf),
-                         (X[0].copy(), tau.copy(), np.array(regions), np.array(ilev)))
+                         (X[0].copy(), tau.copy(), np.array(regions), np.array(ilev)), nu)
 
 
 def _refined_sequence(flows, X, tau, regions, ilev, kbad, bp):
@@ -1069,8 +1240,9 @@ def _refined_sequence(flows, X, tau, regions, ilev, kbad, bp):
     return np.array(new_reg), np.array(new_lev), np.array(new_dur)
 
 
-def _ordered_multipliers(Mono):
-    """Eigenvalues of the monodromy, the trivial one (closest to 1) first."""
-    mult = np.linalg.eigvals(Mono)
+def _ordered_multipliers(Mono, mult=None):
+    """Eigenvalues of the monodromy (or ``mult`` if given), the trivial one (closest to
+    1) first."""
+    mult = np.linalg.eigvals(Mono) if mult is None else np.asarray(mult)
     i = int(np.argmin(np.abs(mult - 1.0)))
     return np.concatenate([[mult[i]], np.delete(mult, i)])

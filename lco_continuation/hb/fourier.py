@@ -150,41 +150,61 @@ def arcs(q, harmonics: int, breakpoints, samples: int | None = None):
 
 @lru_cache(maxsize=64)
 def _gram_index(harmonics: int):
-    """Index tables of the Gram integrals: chi(m - k), chi(m + k) columns and the
-    cos/sin masks of W (fourier.py module docstring)."""
+    """Index tables of the Gram integrals: the chi(m - k), chi(m + k) columns and the
+    complex weights alpha, beta with W = Re(alpha chi(m - k) + beta chi(m + k)) / 2
+    (fourier.py module docstring: cos-cos Re cm + Re cp, sin-sin Re cm - Re cp,
+    cos(k) sin(m) Im cp + Im cm, sin(k) cos(m) Im cp - Im cm), and the projection
+    weights."""
     H = harmonics
     n, sine = basis_frequencies(H)
     k, m = n[:, None], n[None, :]
     im, ip = (m - k) + 2 * H, (m + k) + 2 * H
     sk, sm = sine[:, None], sine[None, :]
-    cc, ss, cs = ~sk & ~sm, sk & sm, ~sk & sm
+    cc, ss, cs, sc = ~sk & ~sm, sk & sm, ~sk & sm, sk & ~sm
+    # Re(a z) = Re a Re z - Im a Im z: alpha = (Re-weight) - i (Im-weight)
+    alpha = np.where(cc | ss, 1.0, 0.0) - 1j * np.where(cs, 1.0, np.where(sc, -1.0, 0.0))
+    beta = np.where(cc, 1.0, np.where(ss, -1.0, 0.0)) - 1j * np.where(cs | sc, 1.0, 0.0)
     qs = np.arange(-2 * H, 2 * H + 1)
     with np.errstate(divide="ignore"):
         inv_iqs = np.where(qs == 0, 0.0, 1.0 / (1j * np.where(qs == 0, 1, qs)))
-    return qs, inv_iqs, im, ip, cc, ss, cs, projection_weights(H)
+    P = projection_weights(H)
+    for a in (im, ip, alpha, beta, qs, inv_iqs, P):
+        a.setflags(write=False)
+    return qs, inv_iqs, im, ip, 0.5 * alpha * P[:, None], 0.5 * beta * P[:, None], P
+
+
+def region_integrals(q, harmonics: int, breakpoints, n_regions: int, samples: int | None = None):
+    """``(chi, n_switch)``: chi (n_regions, 4H + 1), chi_r(s) = integral over the arcs
+    of region r of e^{i s tau} d tau, s = -2H..2H, and the number of switching
+    phases."""
+    start, end, region = arcs(q, harmonics, breakpoints, samples)
+    qs, inv_iqs = _gram_index(harmonics)[:2]
+    H = harmonics
+    seg = (np.exp(1j * np.outer(end, qs)) - np.exp(1j * np.outer(start, qs))) * inv_iqs
+    seg[:, 2 * H] = end - start
+    onehot = (region[None, :] == np.arange(n_regions)[:, None]).astype(float)
+    nsw = start.size if not (start.size == 1 and end[0] - start[0] == 2 * np.pi) else 0
+    return onehot @ seg, nsw
+
+
+def gram(chi, harmonics: int) -> np.ndarray:
+    """The table T (2H+1, 2H+1) of one combination ``chi = sum_r w_r chi_r`` of the
+    region integrals: the coefficients of ``sum_r w_r theta 1_r`` are ``T @ q`` (and
+    of ``sum_r w_r 1_r`` the column ``T[:, 0]``)."""
+    _, _, im, ip, alpha, beta, _ = _gram_index(harmonics)
+    return (alpha * chi[im] + beta * chi[ip]).real
 
 
 def region_tables(q, harmonics: int, breakpoints, n_regions: int, samples: int | None = None):
     """``(T, t)``: T (n_regions, 2H+1, 2H+1) and t (n_regions, 2H+1) such that the
     coefficients of ``g = sigma_r theta + o_r`` (on region r) are
     ``sum_r sigma_r T[r] @ q + o_r t[r]`` exactly; also returns the number of switching
-    phases."""
-    start, end, region = arcs(q, harmonics, breakpoints, samples)
-    qs, inv_iqs, im, ip, cc, ss, cs, P = _gram_index(harmonics)
-    H = harmonics
-    # chi_r(s) = int_{arcs of r} e^{i s tau} dtau
-    seg = (np.exp(1j * np.outer(end, qs)) - np.exp(1j * np.outer(start, qs))) * inv_iqs
-    seg[:, 2 * H] = end - start
-    onehot = (region[None, :] == np.arange(n_regions)[:, None]).astype(float)
-    chi = onehot @ seg
-    cm, cp = chi[:, im], chi[:, ip]          # chi(m - k), chi(m + k)
-    W = np.where(cc, 0.5 * (cm.real + cp.real),
-        np.where(ss, 0.5 * (cm.real - cp.real),
-        np.where(cs, 0.5 * (cp.imag + cm.imag),           # cos(k) sin(m)
-                 0.5 * (cp.imag - cm.imag))))             # sin(k) cos(m)
-    T = P[None, :, None] * W
+    phases. (Where only combinations over the regions are needed, :func:`gram` of the
+    combined :func:`region_integrals` costs one table instead of n_regions.)"""
+    chi, nsw = region_integrals(q, harmonics, breakpoints, n_regions, samples)
+    T = np.stack([gram(c, harmonics) for c in chi])
     t = T[:, :, 0].copy()
-    return T, t, start.size if not (start.size == 1 and end[0] - start[0] == 2 * np.pi) else 0
+    return T, t, nsw
 
 
 def extrema(q, harmonics: int, samples: int | None = None):
@@ -195,24 +215,23 @@ def extrema(q, harmonics: int, samples: int | None = None):
     M = samples or 32 * (harmonics + 1)
     tau, E = _grid(harmonics, M)
     th = E[:-1] @ q
-    n, sine = basis_frequencies(harmonics)
     j = np.array([int(np.argmin(th)), int(np.argmax(th))])
     x0 = tau[j]
     best = th[j].copy()
     x = x0.copy()
-    nn = n * n
+    n = _complex_index(harmonics)
+    qc = complex_coefficients(q, harmonics)
+    dq1, dq2 = 1j * n * qc, -(n * n) * qc
     for _ in range(8):
-        arg = np.outer(x, n)
-        c, s_ = np.cos(arg), np.sin(arg)
-        d1 = np.where(sine, n * c, -n * s_) @ q
-        d2 = np.where(sine, -nn * s_, -nn * c) @ q
+        Z = np.exp(1j * np.outer(x, n))
+        d1, d2 = (Z @ dq1).real, (Z @ dq2).real
         nz = d2 != 0
         step = np.where(nz, d1 / np.where(nz, d2, 1.0), 0.0)
         x = x - step
         if np.all(np.abs(step) <= 8 * np.finfo(float).eps * 2 * np.pi):
             break
     ok = np.abs(x - x0) <= 2 * np.pi / M
-    val = sample_matrix(harmonics, x) @ q
+    val = (np.exp(1j * np.outer(x, n)) @ qc).real
     lo = min(best[0], val[0]) if ok[0] else best[0]
     hi = max(best[1], val[1]) if ok[1] else best[1]
     return float(lo), float(hi)

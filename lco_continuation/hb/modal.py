@@ -29,17 +29,27 @@ class Modes:
         return bool(np.isfinite(self.cond) and self.cond <= max_condition)
 
 
-def modes(A) -> Modes:
-    """The balanced eigendecomposition of the real matrix ``A``."""
+def balancing(A) -> np.ndarray:
+    """The diagonal balancing scale d of ``A`` (LAPACK gebal without permutation):
+    ``D^-1 A D`` with ``D = diag(d)`` has rows and columns of comparable norms."""
+    # scipy casts LAPACK's permutation output to int even with permute=False; for badly
+    # scaled matrices that cast warns ("invalid value") though the permutation is unused
+    with np.errstate(invalid="ignore"):
+        _, (sc, _) = sla.matrix_balance(np.asarray(A, float), permute=False, separate=True)
+    return sc
+
+
+def modes(A, scale=None) -> Modes:
+    """The balanced eigendecomposition of the real matrix ``A``; ``scale``: a balancing
+    scale computed before (:func:`balancing`, e.g. of the same model at another speed:
+    the states' scales do not change with it), else A's own."""
     A = np.asarray(A, float)
     if not np.all(np.isfinite(A)):
         n = A.shape[0]
         nan = np.full((n, n), np.nan + 0j)
         return Modes(np.full(n, np.nan + 0j), nan, nan, np.inf)
-    # scipy casts LAPACK's permutation output to int even with permute=False; for badly
-    # scaled matrices that cast warns ("invalid value") though the permutation is unused
-    with np.errstate(invalid="ignore"):
-        B, (sc, _) = sla.matrix_balance(A, permute=False, separate=True)
+    sc = balancing(A) if scale is None else np.asarray(scale, float)
+    B = A * sc[None, :] / sc[:, None]
     lam, W = np.linalg.eig(B)
     W = W / np.linalg.norm(W, axis=0)
     try:

@@ -71,6 +71,8 @@ class HarmonicBalance:
     #: the last evaluation's moment coefficients and resolvent vectors (a cache, not state)
     _last: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _modes: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _ranges: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _scale: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if self.harmonics < 1:
@@ -245,10 +247,14 @@ class HarmonicBalance:
         Kref, dKref = sl[-1], dsl[-1]
         sig, dsig = sl - Kref, dsl - dKref
         if self.method == "exact":
-            T, t, _ = fourier.region_tables(q, self.harmonics, bp, sl.size)
-            S = np.tensordot(sig, T, axes=1)
-            g = S @ q + of @ t
-            dg = np.tensordot(dsig, T, axes=1) @ q + dof @ t
+            # the tables are linear in the region integrals: combine those first
+            chi, _ = fourier.region_integrals(q, self.harmonics, bp, sl.size)
+            S = fourier.gram(sig @ chi, self.harmonics)
+            g = S @ q + fourier.gram(of @ chi, self.harmonics)[:, 0]
+            if np.any(dsig) or np.any(dof):
+                dg = fourier.gram(dsig @ chi, self.harmonics) @ q + fourier.gram(dof @ chi, self.harmonics)[:, 0]
+            else:
+                dg = np.zeros_like(g)
             return g, S, dg
         E, Proj = self._aft
         th = E @ q
@@ -262,6 +268,14 @@ class HarmonicBalance:
     def _aft(self):
         return fourier.aft_matrices(self.harmonics, self.aft_samples)
 
+    @property
+    def balance_scale(self):
+        """The balancing scale of the state matrices (modal.balancing of the first
+        reference matrix; the states' scales do not change with the parameter)."""
+        if self._scale.get("d") is None:
+            self.reference_modes(self._scale.get("p0", 1.0))
+        return self._scale["d"]
+
     def reference_modes(self, p):
         """(A_ref, its :class:`~lco_continuation.hb.modal.Modes`) at parameter p (the last
         few are kept: the corrector and the exact orbit ask for the same p)."""
@@ -270,7 +284,9 @@ class HarmonicBalance:
         if hit is None:
             bp, sl, of, dsl, dof = self.pieces(p)
             A = self.model.A0(self.speed_at(p)) + sl[-1] * self._BC
-            hit = (A, modal.modes(A))
+            if self._scale.get("d") is None:
+                self._scale["d"] = modal.balancing(A)
+            hit = (A, modal.modes(A, self._scale["d"]))
             if len(self._modes) >= 8:
                 self._modes.pop(next(iter(self._modes)))
             self._modes[key] = hit
@@ -427,9 +443,17 @@ class HarmonicBalance:
 
     def theta_range(self, u, samples: int = 0):
         """(min, max) of theta over the period (rad): sampled, then refined by Newton on
-        theta'(tau) = 0 at the extreme samples."""
-        q = self.coefficients(u)
-        return fourier.extrema(q, self.harmonics, samples)
+        theta'(tau) = 0 at the extreme samples (the last few kept: the monitor, the
+        exact orbit's checks and the tracer ask for the same point)."""
+        u = np.asarray(u, float)
+        key = (u.tobytes(), samples)
+        hit = self._ranges.get(key)
+        if hit is None:
+            hit = fourier.extrema(self.coefficients(u), self.harmonics, samples)
+            if len(self._ranges) >= 16:
+                self._ranges.pop(next(iter(self._ranges)))
+            self._ranges[key] = hit
+        return hit
 
     def theta_peak(self, u) -> float:
         """max |theta| over the period (rad)."""

@@ -16,20 +16,21 @@ import numpy as np
 
 from ..continuation import ContinuationOptions, Event, continuation_both_ways
 from ..continuation.algorithm import correct
-from .floquet import _flow, exact_orbit
+from .floquet import _flow, balance_sequence, exact_orbit
 from .problem import SPEED, HarmonicBalance
 
 
 @dataclass(frozen=True)
 class TraceOptions:
-    """Settings of :func:`trace_branches`: ``harmonics`` H, moment coefficients
+    """Settings of :func:`trace_branches`: ``harmonics`` H (None: by convergence,
+    per family), moment coefficients
     ``method`` ("exact" or "aft"), ``floquet`` (exact orbit and multipliers at every
     point), ``amplitude_max`` (theta_peak / delta at which a branch ends), ``max_points``
     per branch, the continuation step bounds (scaled units: amplitudes in delta, the
     parameter in tenths of its range), ``shoot_tol`` (relative return error),
     ``event_tol`` (special points located to this fraction of a step)."""
 
-    harmonics: int = 9
+    harmonics: Optional[int] = 9
     method: str = "exact"
     floquet: bool = True
     amplitude_max: float = 20.0
@@ -46,13 +47,15 @@ class TraceOptions:
 class LCOBranch:
     """One LCO branch: arrays per point (``speed`` m/s, ``parameter`` value of the
     continuation parameter, ``frequency_hz``, ``period`` s, ``theta_peak`` rad (exact
-    orbit where the shooting converged, else harmonic balance), ``hb_theta_peak``,
+    orbit where the shooting converged, else harmonic balance), ``hb_theta_peak``
+    (the balance's),
     ``theta1`` rad, ``stable`` (object array: True/False/None), ``max_floquet_modulus``
     (NaN where unknown), ``state0`` (npts, N), ``shooting_converged``), the
     ``special_points`` (dicts), ``status``/``reason``, the seed's describing-function
     ``family`` label, the continuation :class:`~lco_continuation.continuation.Branch`
     and ``continuation_index``, the indices of its points kept here (an end point whose
-    orbit no longer reaches a gap edge is left out)."""
+    orbit no longer reaches a gap edge is left out), and, where H was found by
+    convergence, the ``harmonic_convergence`` record."""
 
     id: int
     family: str
@@ -76,6 +79,7 @@ class LCOBranch:
     freeplay: float
     continuation: object = field(default=None, repr=False)
     continuation_index: Optional[np.ndarray] = field(default=None, repr=False)
+    harmonic_convergence: Tuple[dict, ...] = ()
 
     def __len__(self):
         return self.speed.size
@@ -100,10 +104,16 @@ class LCOBranch:
             if self.parameter != SPEED:
                 pt[self.parameter] = float(self.parameter_value[i])
             pts.append(pt)
-        return {"id": self.id if branch_id is None else branch_id, "family": self.family,
-                "method": self.method, "harmonics": self.harmonics,
-                "parameter": self.parameter, "status": self.status, "points": pts,
-                "special_points": [dict(sp) for sp in self.special_points]}
+        out = {"id": self.id if branch_id is None else branch_id, "family": self.family,
+               "method": self.method, "harmonics": self.harmonics,
+               "parameter": self.parameter, "status": self.status, "points": pts,
+               "special_points": [dict(sp) for sp in self.special_points]}
+        err = hb_error(self)
+        if np.isfinite(err):
+            out["hb_theta_peak_error"] = err
+        if self.harmonic_convergence:
+            out["harmonic_convergence"] = [dict(r) for r in self.harmonic_convergence]
+        return out
 
     def plot(self, ax=None, **kw):
         from ..plotting.branches import plot_amplitude
@@ -138,14 +148,19 @@ class _Tracer:
 
     def _predicted_sequence(self, hb, u, p):
         """A seed for the exact orbit at the balance point (u, p) from the last orbits
-        found (``self._orbits``: (y, theta_peak, balance's theta_peak, sequence), y =
+        found (``self._orbits``: (y, theta_peak, balance's theta_peak, sequence, parameter
+        freed, the balance's (durations, regions)), y =
         (theta1 / delta, scaled parameter), the continuation's coordinates): the nearest
         orbit b within 2 % of the parameter range and, if another one a with the same
         switching sequence is far enough from b (at least a quarter of the distance to
         the new point), the secant prediction z_a + t (z_b - z_a) of the state at the
-        first switch and the durations, t the projection of y on the secant. Returns
+        first switch and the durations (with the secant's change of the durations, a
+        fifth entry, and b's durations with the balance's sequence at b, a sixth), t the
+        projection of y on the secant. Returns
         (sequence or None, (theta_peak of b, tolerance, whether b's orbit is more than
-        1 % from its balance) or None): Newton from the
+        1 % from its balance, whether b's orbit needed its parameter freed or the secant
+        is steep in the parameter: near a fold, the balance's change of theta_peak from
+        b) or None): Newton from the
         prediction finds the orbit continued from b, whose theta_peak may differ from
         b's by four times the balance's change plus 5 % (a bound against a jump to
         another orbit, not a measure of the balance's accuracy: where the truncated
@@ -157,14 +172,16 @@ class _Tracer:
         y = np.array([hb.theta1(u) / self.delta, float(p)])
         d = [float(np.linalg.norm(y - h[0])) for h in hist]
         ib = int(np.argmin(d))
-        yb, pkb, hbb, seqb = hist[ib]
+        yb, pkb, hbb, seqb, freed_b, bal_b = hist[ib]
+        neighbour = (seqb[1], bal_b[0], bal_b[1])
         span = (float(np.ptp(self.speeds)) if self.parameter == SPEED
                 else float(self.parameter_range[1] - self.parameter_range[0])) or 1.0
         if abs(yb[1] - y[1]) * hb.parameter_scale > 0.02 * span:
             return None, None, None
-        expect = (pkb, 4.0 * abs(hb.theta_peak(u) - hbb) + 0.05 * pkb, abs(pkb / hbb - 1) > 1e-2)
+        dhb = abs(hb.theta_peak(u) - hbb)
+        expect = (pkb, 4.0 * dhb + 0.05 * pkb, abs(pkb / hbb - 1) > 1e-2, freed_b, dhb)
         best = None
-        for ia, (ya, _, _, seqa) in enumerate(hist):
+        for ia, (ya, _, _, seqa, _, _) in enumerate(hist):
             if ia == ib or not (np.array_equal(seqa[2], seqb[2]) and np.array_equal(seqa[3], seqb[3])):
                 continue
             dab = float(np.linalg.norm(yb - ya))
@@ -173,13 +190,17 @@ class _Tracer:
             if best is None or d[ia] < best[0]:
                 best = (d[ia], seqa, ya)
         if best is None:
-            return seqb, expect, float(yb[1])
+            return tuple(seqb) + (None, neighbour), expect, float(yb[1])
         _, seqa, ya = best
+        # steep in the parameter: near a fold
+        expect = expect[:3] + (freed_b or bool(abs(yb[1] - ya[1]) < 0.2 * float(np.linalg.norm(yb - ya))),) + \
+            expect[4:]
         t = float(np.clip(np.dot(y - ya, yb - ya) / np.dot(yb - ya, yb - ya), -1.0, 3.0))
         tau = seqa[1] + t * (seqb[1] - seqa[1])
         if np.any(tau <= 0):
-            return seqb, expect, float(yb[1])
-        return (seqa[0] + t * (seqb[0] - seqa[0]), tau, seqb[2], seqb[3]), expect, float(yb[1])
+            return tuple(seqb) + (None, neighbour), expect, float(yb[1])
+        return ((seqa[0] + t * (seqb[0] - seqa[0]), tau, seqb[2], seqb[3], seqb[1] - seqa[1], neighbour), expect,
+                float(yb[1]))
 
     def seed(self, amplitude, omega, value, hold_parameter: bool = False):
         """A harmonic-balance solution near the one-harmonic guess theta = ``amplitude``
@@ -192,7 +213,7 @@ class _Tracer:
         the speed changes fast with a small change of amplitude). Returns
         ``(hb, u, p)`` or None."""
         H = self.opts.harmonics
-        steps = sorted({1, min(3, H), min(5, H), H})
+        steps = sorted({1, min(3, H), min(5, H), min(9, H), min(15, H), H})
         q, w, val = None, omega, value
         for Hk in steps:
             hb = self.problem(omega_scale=omega, harmonics=Hk)
@@ -238,17 +259,21 @@ class _Tracer:
                     prev, expect, p_prev = self._predicted_sequence(hb, u, p)
                     # the balance's seed is tried too unless the neighbour's orbit was
                     # not within 1 % of its balance either (the balance is rough there)
-                    rough = expect is not None and len(expect) > 2 and expect[2]
+                    rough = expect is not None and expect[2]
+                    steep = expect is not None and expect[3]
                     orb = exact_orbit(hb, u, p, tol=self.opts.shoot_tol, flow=lambda: self.flow(hb, p),
-                                      previous=prev, expected_peak=None if expect is None else expect[:2],
-                                      previous_parameter=p_prev, check_balance=not rough)
+                                      previous=prev,
+                                      expected_peak=None if expect is None else expect[:2] + expect[4:5],
+                                      previous_parameter=p_prev, check_balance=not rough, near_fold=steep)
                 except (ValueError, np.linalg.LinAlgError, RuntimeError):
                     orb = None
             if orb is not None and orb.converged:
                 if orb.sequence is not None:
                     hist = getattr(self, "_orbits", [])
                     y = np.array([hb.theta1(u) / self.delta, float(p)])
-                    self._orbits = (hist + [(y, orb.theta_peak, hb.theta_peak(u), orb.sequence)])[-6:]
+                    self._orbits = (hist + [(y, orb.theta_peak, hb.theta_peak(u), orb.sequence,
+                                             orb.parameter_value is not None,
+                                             balance_sequence(hb, u, p))])[-6:]
                 x0, T = orb.state0, orb.period
                 if orb.parameter_value is not None:
                     pf = orb.parameter_value / hb.parameter_scale
@@ -296,7 +321,6 @@ class _Tracer:
                 if all(np.all(np.isfinite(nu)) for nu in nus):
                     # a symmetric orbit: the half-period product's eigenvalue through +1
                     # breaks the symmetry; through -1 it is a fold of symmetric orbits
-                    # (the exact orbit's fold, offset from the balance's by its truncation)
                     # (which one crossed: the count outside the unit circle on each side
                     # changes; the trivial nu = -1 left out)
                     def outside(nu):
@@ -307,7 +331,9 @@ class _Tracer:
                     if pb != pa:
                         return "symmetry_breaking"
                     if mb_ != ma:
-                        return "exact_fold"
+                        # the exact orbits' fold, next to the balance's (reported as the
+                        # fold, with its exact speed): not located again
+                        return None
                 return "branch_point"
                 return "branch_point"
             evs.append(Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify))
@@ -442,16 +468,12 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
     period = mon["period"]
     sps = []
     seen = []
-    hb_folds = [float(sp.monitor["speed"]) for sp in br.special_points if sp.type == "fold" and sp.monitor]
     for sp in br.special_points:
         m = sp.monitor
         if not m:
             continue
-        if sp.type == "exact_fold" and any(abs(v - float(m["speed"])) <= 0.01 * abs(v) for v in hb_folds):
-            continue        # the exact orbit's turn at the balance's fold (offset by its truncation)
         sp_peak = max(abs(m["hb_theta_min"]), abs(m["hb_theta_max"]))
-        if sp.type in ("fold", "exact_fold", "branch_point", "symmetry_breaking", "neimark_sacker",
-                       "period_doubling") and \
+        if sp.type in ("fold", "branch_point", "symmetry_breaking", "neimark_sacker", "period_doubling") and \
                 np.all((bp < m["hb_theta_min"]) | (bp > m["hb_theta_max"]) |
                        (np.abs(np.abs(bp) - sp_peak) <= 1e-3 * np.abs(bp))):
             continue        # at or inside grazing: the turning of the neutral linear orbit
@@ -459,14 +481,10 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
         if sp.type == "grazing" and any(k[0] == "grazing" and abs(k[1] - key[1]) < 1e-3 * max(abs(key[1]), 1) for k in seen):
             continue
         seen.append(key)
-        d = {"type": "fold" if sp.type == "exact_fold" else sp.type, "speed": float(m["speed"]),
-             "exact_speed": float(m["exact_speed"]),
+        d = {"type": sp.type, "speed": float(m["speed"]), "exact_speed": float(m["exact_speed"]),
              "frequency_hz": float(1.0 / m["period"]),
              "theta_peak": float(max(abs(m["hb_theta_min"]), abs(m["hb_theta_max"]))),
              "located": bool(sp.located)}
-        if sp.type == "exact_fold":
-            d["note"] = ("a fold of the symmetric exact orbits (multiplier +1 of the half-period map) "
-                         "where the truncated balance has none")
         if tr.parameter != SPEED:
             d[tr.parameter] = float(m["value"])
         if "multipliers" in m and np.all(np.isfinite(m["multipliers"])):
@@ -493,48 +511,143 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
     seeds from the describing-function families ``df`` (computed if None), each
     corrected with H harmonics at fixed first-harmonic amplitude and continued both
     ways; a seed that lands on a branch already traced is skipped. Returns
-    ``(branches, df)``."""
+    ``(branches, df)``.
+
+    ``options.harmonics = None``: H by convergence, per family (:func:`_converged_family`):
+    the first H of :data:`HARMONICS_LADDER` whose balance at three seeds of the family is
+    within 0.5 % of the exact orbit in theta_peak, raised (up to the ladder's end) while
+    the traced branch is not within 1 % (where the exact orbit is known); each branch
+    records its H and the errors found (``harmonic_convergence``; ``hb_error``). Where
+    the ladder ends before 1 %, the branch says so: its reported theta_peak, period,
+    state and stability are the exact orbit's in any case."""
     from ..nonlinear.describing import describing_function_branches
     if df is None:
         df = describing_function_branches(model, hinge, speeds, amplitude_max=options.amplitude_max)
-    tr = _Tracer(model, hinge, options, speeds)
     out: List[LCOBranch] = []
+    fixed = _Tracer(model, hinge, options, speeds) if options.harmonics is not None else None
     for fam in df.families:
-        n = len(fam)
-        if n == 0:
+        if len(fam) == 0:
             continue
-        order = np.argsort(np.abs(np.arange(n) - 0.5 * (n - 1)))
-        picks = order[np.linspace(0, n - 1, min(options.seeds_per_family, n)).astype(int)]
+        if fixed is not None:
+            lco = _trace_family(fixed, fam, out, speeds)
+        else:
+            lco = _converged_family(model, hinge, speeds, fam, out, options, log)
+        if lco is not None:
+            log(f"branch {lco.id} ({lco.family}, H = {lco.harmonics}): {len(lco)} points, {lco.status}")
+            out.append(lco)
+    return out, df
+
+
+def _trace_family(tr: "_Tracer", fam, out, speeds) -> Optional[LCOBranch]:
+    """The branch of one describing-function family (None if its seeds fail or land
+    on a branch of ``out``)."""
+    n = len(fam)
+    order = np.argsort(np.abs(np.arange(n) - 0.5 * (n - 1)))
+    picks = order[np.linspace(0, n - 1, min(tr.opts.seeds_per_family, n)).astype(int)]
+    uscale = 0.1 * float(np.ptp(speeds)) or 1.0
+    for j in picks:
+        A, U, w = fam.amplitude[j], fam.speed[j], fam.omega[j]
+        if any(_on_branch(b, U, A, fam.frequency_hz[j], speed_scale=uscale) for b in out):
+            return None
+        # hold the speed where the family is steep in amplitude (scaled: amplitude in
+        # delta, speed in tenths of the range), else the amplitude
+        jj = [max(j - 1, 0), min(j + 1, n - 1)]
+        dA = abs(fam.amplitude[jj[1]] - fam.amplitude[jj[0]]) / tr.delta
+        dU = abs(fam.speed[jj[1]] - fam.speed[jj[0]]) / (0.1 * max(float(np.ptp(speeds)), 1e-9))
+        seed = tr.seed(A, w, U, hold_parameter=bool(dU > dA))
+        if seed is None:
+            seed = tr.seed(A, w, U, hold_parameter=not bool(dU > dA))
+        if seed is None:
+            continue
+        hb, u, p = seed
+        if not (speeds[0] <= hb.speed_at(p) <= speeds[-1]) or \
+                abs(hb.omega(u) - w) > 0.1 * w:
+            continue                     # not the family's orbit (another branch)
+        if any(_on_branch(b, hb.speed_at(p), hb.theta1(u), hb.omega(u) / 2 / np.pi, speed_scale=uscale)
+               for b in out):
+            return None
+        br = tr.trace(hb, u, p)
+        if len(br) < 2:
+            continue
+        return _to_lco(tr, hb, br, len(out) + 1, _label(fam))
+    return None
+
+
+#: the harmonics tried where the case leaves H to convergence (a case may set more)
+HARMONICS_LADDER = (9, 15, 21, 27)
+
+
+def hb_error(lco: LCOBranch) -> float:
+    """Largest relative difference of the balance's theta_peak from the exact orbit's
+    over the points of ``lco`` that have an exact orbit (NaN if none has)."""
+    ok = np.asarray(lco.shooting_converged, bool)
+    if not np.any(ok):
+        return float("nan")
+    return float(np.max(np.abs(lco.hb_theta_peak[ok] - lco.theta_peak[ok]) / lco.theta_peak[ok]))
+
+
+def _seed_harmonics(model, hinge, speeds, fam, ladder, tol):
+    """The first H of ``ladder`` whose balance is within ``tol`` of the exact orbit in
+    theta_peak at three seeds of the family (a quarter, half and three quarters along
+    it), and the largest error met at each H tried: ``(H, [(H, error)])`` (the last H
+    tried if none is)."""
+    from .floquet import exact_orbit
+    n = len(fam)
+    picks = sorted({n // 4, n // 2, (3 * n) // 4})
+    errs = []
+    for H in ladder:
+        tr = _Tracer(model, hinge, TraceOptions(harmonics=H), speeds)
+        worst = None
         for j in picks:
             A, U, w = fam.amplitude[j], fam.speed[j], fam.omega[j]
-            uscale = 0.1 * float(np.ptp(speeds)) or 1.0
-            if any(_on_branch(b, U, A, fam.frequency_hz[j], speed_scale=uscale) for b in out):
-                break
-            # hold the speed where the family is steep in amplitude (scaled: amplitude in
-            # delta, speed in tenths of the range), else the amplitude
-            jj = [max(j - 1, 0), min(j + 1, n - 1)]
-            dA = abs(fam.amplitude[jj[1]] - fam.amplitude[jj[0]]) / tr.delta
-            dU = abs(fam.speed[jj[1]] - fam.speed[jj[0]]) / (0.1 * max(float(np.ptp(speeds)), 1e-9))
-            seed = tr.seed(A, w, U, hold_parameter=bool(dU > dA))
-            if seed is None:
-                seed = tr.seed(A, w, U, hold_parameter=not bool(dU > dA))
+            seed = tr.seed(A, w, U) or tr.seed(A, w, U, hold_parameter=True)
             if seed is None:
                 continue
             hb, u, p = seed
-            if not (speeds[0] <= hb.speed_at(p) <= speeds[-1]) or \
-                    abs(hb.omega(u) - w) > 0.1 * w:
-                continue                     # not the family's orbit (another branch)
-            if any(_on_branch(b, hb.speed_at(p), hb.theta1(u), hb.omega(u) / 2 / np.pi, speed_scale=uscale)
-                   for b in out):
-                break
-            br = tr.trace(hb, u, p)
-            if len(br) < 2:
+            if abs(hb.omega(u) - w) > 0.1 * w or not (speeds[0] <= hb.speed_at(p) <= speeds[-1]):
+                continue                     # not the family's orbit (as in _trace_family)
+            try:
+                orb = exact_orbit(hb, u, p)
+            except (ValueError, np.linalg.LinAlgError, RuntimeError):
                 continue
-            lco = _to_lco(tr, hb, br, len(out) + 1, _label(fam))
-            log(f"branch {lco.id} ({lco.family}): {len(lco)} points, {lco.status}")
-            out.append(lco)
+            if orb.converged:
+                e = abs(hb.theta_peak(u) - orb.theta_peak) / orb.theta_peak
+                worst = e if worst is None else max(worst, e)
+        if worst is None:
+            continue
+        errs.append((H, worst))
+        if worst <= tol:
+            return H, errs
+    return (errs[-1][0] if errs else ladder[0]), errs
+
+
+def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMONICS_LADDER,
+                      seed_tol: float = 0.005, branch_tol: float = 0.01) -> Optional[LCOBranch]:
+    """The family's branch with H by convergence (see :func:`trace_branches`). (The
+    switches excite the structure's high modes: where one of them lies near the n-th
+    harmonic of the LCO, theta carries a ripple that the balance needs about n
+    harmonics to represent.)"""
+    from dataclasses import replace
+    H0, seed_errs = _seed_harmonics(model, hinge, speeds, fam, ladder, seed_tol)
+    record = [{"harmonics": int(h), "seed_error": float(e)} for h, e in seed_errs]
+    lco = None
+    for H in ladder[ladder.index(H0):]:
+        tr = _Tracer(model, hinge, replace(options, harmonics=H), speeds)
+        cand = _trace_family(tr, fam, out, speeds)
+        if cand is None:
             break
-    return out, df
+        err = hb_error(cand)
+        record.append({"harmonics": int(H), "branch_error": err if np.isfinite(err) else None,
+                       "points": len(cand)})
+        log(f"[branches] {cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
+            f"exact orbits' over {int(np.sum(cand.shooting_converged))} of {len(cand)} points")
+        lco = cand
+        if not np.isfinite(err) or err <= branch_tol:
+            break
+    if lco is None:
+        return None
+    object.__setattr__(lco, "harmonic_convergence", tuple(record))
+    return lco
 
 
 def trace_in_parameter(model, hinge, speed_branches: Sequence[LCOBranch], parameter: str,

@@ -130,14 +130,14 @@ def run(ctx) -> list:
     model = ctx.model()
     hinge = case.hinge_law()
     speeds = case.flight.speeds.values()
-    H = cfg.harmonics or DEFAULT_HARMONICS
-    summary["harmonics"] = H
-    opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
-                        floquet=cfg.floquet)
     crossings = _memo_crossings()
     df = describing_function_branches(model, hinge, speeds, amplitude_max=cfg.amplitude_max,
                                       crossings=crossings)
     t_df = time.perf_counter() - t0
+    # H None: by convergence, per family, against the exact orbit (hb.tracing.trace_branches)
+    H = cfg.harmonics if cfg.harmonics else (None if cfg.floquet else DEFAULT_HARMONICS)
+    opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
+                        floquet=cfg.floquet)
     sections = []
     lcos = []
     speed_branches = []
@@ -157,6 +157,8 @@ def run(ctx) -> list:
             summary["speed"] = U
         sections = [b.section(i + 1) for i, b in enumerate(lcos)]
     t_hb = time.perf_counter() - t0 - t_df
+    Hs = sorted({int(b.harmonics) for b in lcos if b.harmonics})
+    summary["harmonics"] = (Hs[0] if len(Hs) == 1 else Hs) if Hs else H
     if cfg.method in ("describing_function", "both") and cfg.parameter == "speed":
         sections += _df_sections(df, len(sections) + 1)
     t1 = time.perf_counter()
@@ -195,11 +197,12 @@ def run(ctx) -> list:
     ctx.out.save_npz("branches.npz", freeplay=np.array(hinge.breakpoints[-1]), **arrays)
     flutter_speed = (ctx.results.get("flutter") or {}).get("speed")
     _plots(ctx, lcos, df if cfg.parameter == "speed" and cfg.method != "harmonic_balance" else None, case,
-           flutter_speed if cfg.parameter == "speed" else None)
+           flutter_speed if cfg.parameter == "speed" else None,
+           ", ".join(str(h) for h in Hs) if Hs else str(H))
     return sections
 
 
-def _plots(ctx, lcos, df, case, flutter_speed=None):
+def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS)):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -208,6 +211,6 @@ def _plots(ctx, lcos, df, case, flutter_speed=None):
         fig, ax = plt.subplots(figsize=(12.5, 6))
         plot_amplitude(lcos, df, ax=ax, quantity=q, flutter_speed=flutter_speed,
                        title=f"{case.name}: LCO {'amplitude' if q == 'amplitude' else 'frequency'} "
-                             f"(harmonic balance, H = {case.branches.harmonics or DEFAULT_HARMONICS})")
+                             f"(harmonic balance, H = {harmonics})")
         fig.tight_layout()
         ctx.out.savefig(name, fig)

@@ -271,3 +271,14 @@ def test_a_vanishing_excursion_is_removed_across_the_half_period(section):
     assert np.allclose(x1, flows[0].advance(flows[1].advance(x, 3.0), 3.2), rtol=1e-12, atol=0)
     # nothing vanishes: no change
     assert F._without_vanishing(flows, x, seed, seed, reg, lev, mirror=True) is None
+    # an interior excursion into the gap (segment 2, region 1 between two region-0
+    # segments): merged in place after a rotation by one
+    seed2 = np.array([3.0, 0.5, 0.04, 3.3])
+    out = F._without_vanishing(flows, x, seed2, np.array([3.0, 0.5, 0.01, 3.3]), reg, lev, mirror=True)
+    assert out is not None
+    x2, reg2, lev2, dur2 = out
+    # (start moved to segment 1: below the gap for 0.5 + 0.04 + 3.3, then the mirrored
+    # first segment, inside the gap from the lower edge, for 3.0)
+    assert reg2.tolist() == [0, 1] and lev2.tolist() == [0, 0]
+    assert dur2 == pytest.approx([0.5 + 0.04 + 3.3, 3.0])
+    assert np.allclose(x2, flows[1].advance(x, 3.0), rtol=1e-12, atol=0)

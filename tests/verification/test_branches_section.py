@@ -73,16 +73,25 @@ def _integrate(model, hinge, U, x0, T, rtol=1e-10, max_step=np.inf):
 
 
 def _to_section(model, hinge, U, y, x0, f, T):
-    """Integrate y (DOP853) to its next crossing of the hyperplane (x - x0) . f = 0 in the
-    direction of f, after at least half a period (the Poincare return)."""
-    y = _integrate(model, hinge, U, y, 0.5 * T, rtol=1e-10)
-    A0 = model.A0(U)
-    Bv, Cv = np.asarray(model.B), np.asarray(model.C)
-    ev = lambda t, x: (x - x0) @ f
-    ev.terminal, ev.direction = True, 1.0
-    sol = solve_ivp(lambda t, x: A0 @ x + Bv * hinge(Cv @ x), (0, T), y, method="DOP853",
-                    rtol=1e-10, atol=1e-14, events=ev, max_step=T / 200)
-    return sol.y_events[0][0] if sol.t_events[0].size else sol.y[:, -1]
+    """Integrate y (DOP853 with events at the switches, :func:`_integrate`) to its next
+    crossing of the hyperplane (x - x0) . f = 0 in the direction of f, after at least
+    0.8 of a period (the Poincare return; the orbit may cross the hyperplane in the
+    direction of f elsewhere too, e.g. near the half period of a symmetric orbit): the
+    crossing bracketed by steps of T/100 and located by Brent's method."""
+    from scipy.optimize import brentq
+    y = _integrate(model, hinge, U, y, 0.8 * T)
+    g_prev = (y - x0) @ f
+    h = T / 100
+    for _ in range(60):
+        y_next = _integrate(model, hinge, U, y, h)
+        g_next = (y_next - x0) @ f
+        if g_prev < 0 <= g_next:
+            ya = y
+            tc = brentq(lambda t: (_integrate(model, hinge, U, ya, t) - x0) @ f if t > 0 else g_prev,
+                        0.0, h, xtol=1e-14 * T)
+            return _integrate(model, hinge, U, ya, tc)
+        y, g_prev = y_next, g_next
+    raise AssertionError("no return to the Poincare section within 1.4 periods")
 
 
 def _sample(br, k=4):

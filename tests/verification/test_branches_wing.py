@@ -62,16 +62,32 @@ def test_wing_points_are_periodic_orbits_of_the_exported_model(wing):
 @pytest.fixture(scope="module")
 def lco3(wing, reference_wing_rfa):
     """The study's LCO 3 (the describing-function family nearest 81 Hz), traced finely
-    (step bound 0.04: about 200 points over 199-300 m/s, as benchmarks/branches.py)."""
+    (step bound 0.06: about 200 points over 199-300 m/s, as benchmarks/branches.py) with
+    the number of harmonics by convergence (the case's default)."""
     from dataclasses import replace
     case = reference_wing_rfa[0]
     model, hinge, _, df = wing
     fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 81.0))
     brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
-                            TraceOptions(harmonics=9, ds_max=0.04, max_points=600),
+                            TraceOptions(harmonics=None, ds_max=0.06, max_points=600),
                             df=replace(df, families=(fam,)))
     assert len(brs) == 1
     return brs[0]
+
+
+def test_lco3_harmonic_convergence(lco3):
+    """Issue 5 acceptance 3 on the wing: with H by convergence the balance's theta_peak is
+    within 1 % of the exact orbit's at every point of LCO 3, and the record shows it
+    against H: H = 9 (enough for the typical section) is more than 1 % off (the switches
+    excite the 1.2 kHz mode of the stiff hinge, about the 15th harmonic of the LCO)."""
+    from lco_continuation.hb.tracing import hb_error
+    assert lco3.shooting_converged.all()
+    assert hb_error(lco3) <= 0.01
+    rec = lco3.harmonic_convergence
+    assert [r for r in rec if "branch_error" in r][-1]["harmonics"] == lco3.harmonics
+    errs9 = [r.get("seed_error", r.get("branch_error")) for r in rec if r["harmonics"] == 9]
+    assert errs9 and errs9[0] > 0.01
+    assert lco3.harmonics > 9
 
 
 def test_lco3_has_an_exact_orbit_at_every_point(wing, lco3):
