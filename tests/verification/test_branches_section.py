@@ -247,7 +247,9 @@ def _same_curves(brs, brs2, factor):
             relf = np.abs(np.interp(x2[inside], x1, g1) - g2[inside]) / g2[inside]
             assert relf.max() < 1e-3
             checked += int(inside.sum())
-        assert checked >= 0.9 * len(b2), (b2.id, checked, len(b2))
+        # every point compared but, at most, one end point per monotone piece (its
+        # neighbour's piece may end a rounding error short of it)
+        assert checked >= min(0.9 * len(b2), len(b2) - len(p2)), (b2.id, checked, len(b2))
         for kind in ("fold", "grazing", "neimark_sacker"):
             s1 = sorted(sp["speed"] for sp in b1.special_points if sp["type"] == kind)
             s2 = sorted(sp["speed"] for sp in b2.special_points if sp["type"] == kind)

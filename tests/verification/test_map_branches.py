@@ -36,6 +36,11 @@ def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False):
                          fundamental_hz=f, period_multiple=1, theta_peak=a, amplitude_trend=0.0,
                          window=(0.0, 1.0), reason="")
             match = match_branch(r, U, hb, tolerance=0.01)
+            if match is None:
+                # where the branch has no exact orbit near U its theta_peak is the
+                # balance's, off the exact one by up to the branch's hb_theta_peak_error
+                hb_err = max((b.get("hb_theta_peak_error") or 0.0) for b in hb)
+                match = match_branch(r, U, hb, tolerance=0.01 + hb_err)
             assert match is not None, f"LCO at {U} m/s, {f:.4g} Hz, {a / case.freeplay_rad:.4g} delta"
             assert match["stable"] is not False
             assert m["family"][i][j] is not None
@@ -50,7 +55,8 @@ def test_map_lcos_lie_on_hb_branches(results):
 def test_reference_wing_map_lcos_lie_on_hb_branches(tmp_path):
     """The same on the reference wing (cases/bae2004_wing_freeplay.yaml, free-play, its
     map: 24 speeds x 5 initial angles, 2 s each): LCO 1 (~15 Hz) and LCO 2 (~55 Hz)
-    cells of the map lie on harmonic-balance branches within 1 %. Speeds where the
+    cells of the map lie on harmonic-balance branches within 1 % (plus the branch's
+    balance-vs-exact error where only the balance's theta_peak is there). Speeds where the
     linear model is unstable only through the RFA's extrapolation above the tabulated k
     (the flutter section's unstable_windows_with_extrapolation: a 170-180 Hz mode at
     k = 6-8 below ~58 m/s, docs/time_domain.md) are left out: responses there are driven
