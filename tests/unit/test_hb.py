@@ -164,17 +164,10 @@ def test_certificate_rejects_a_segment_that_leaves_its_region(section):
     from lco_continuation.model.piecewise import piecewise_system
     model, hinge = section
     hb, u, p = _hb_point(model, hinge)
-    q = hb.coefficients(u)
     bp = np.asarray(hinge.breakpoints)
-    ph = fourier.crossing_phases(q, hb.harmonics, bp)
-    th = fourier.sample_matrix(hb.harmonics, ph) @ q
-    ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
-    mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
-    regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
-    dur = np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u)
+    xs, dur, regions, ilev = _hb_sequence(hb, u, p, hinge)
     flows = F.region_flows(piecewise_system(model, hb.speed_at(p), hinge))
-    x0, tau, _, X, _, ok, _, _ = F.switching_orbit(flows, hb.states_at(u, p, ph[:1])[0], dur, regions,
-                                                  bp[ilev], tol=1e-11)
+    x0, tau, _, X, _, ok, _, _ = F.switching_orbit(flows, xs, dur, regions, bp[ilev], tol=1e-11)
     assert ok
     assert F.certify_segments(flows, X, tau, regions, bp, end_tol=1e-12)[0]
     longer = tau.copy()
