@@ -36,7 +36,6 @@ from typing import Optional
 
 import numpy as np
 
-import scipy.linalg as sla
 
 from ..model.piecewise import piecewise_system
 from . import modal
@@ -428,7 +427,7 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
                         if np.all(t1 > 0) and m1 < merit:
                             x0, tau, X, P, err = x1, t1, X1, P1, e1
                     except np.linalg.LinAlgError:
-                        pass
+                        pass                 # keep the converged iterate unpolished
                 break
             if prev is not None and merit > prev[3] and halvings < 5:
                 # the full step made things worse: halve it (backtracking, Dennis & Schnabel)
