@@ -164,6 +164,18 @@ def run(ctx) -> list:
     t1 = time.perf_counter()
     lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
                            ctx.log)
+    # a fold inside a speed window where the linear model is unstable only through the
+    # rational approximation's extrapolation (flutter stage) is that artefact's, not the hinge's
+    fl = ctx.results.get("flutter") or {}
+    real = fl.get("unstable_windows") or []
+    artefact = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
+    low = lowest.get("continuation_lowest_point")
+    if low is not None and any(lo <= low <= hi for lo, hi in artefact):
+        lowest["artefact_warning"] = (
+            f"the continuation's lowest point, {low:.6g} m/s, lies where the linear model is unstable "
+            f"only through the RFA's extrapolation beyond the tabulated k ({artefact}): orbits there "
+            "are driven by that artefact (tabulate higher k, or rfa.dissipative)")
+        ctx.log(f"[branches] warning: {lowest['artefact_warning']}")
     t_low = time.perf_counter() - t1
     npts = int(sum(len(b) for b in lcos))
     summary.update({
