@@ -579,8 +579,15 @@ HARMONICS_LADDER = (9, 15, 21, 27)
 
 def hb_error(lco: LCOBranch) -> float:
     """Largest relative difference of the balance's theta_peak from the exact orbit's
-    over the points of ``lco`` that have an exact orbit (NaN if none has)."""
-    ok = np.asarray(lco.shooting_converged, bool)
+    over the points of ``lco`` that have an exact orbit at the balance's own parameter
+    (next to a fold the exact orbit may have been found with the parameter freed, at
+    another speed: there the difference is not the balance's truncation error); NaN if
+    there is none."""
+    ok = np.asarray(lco.shooting_converged, bool).copy()
+    cb, idx = lco.continuation, lco.continuation_index
+    if cb is not None and idx is not None and "value" in cb.monitor:
+        own = np.asarray(cb.monitor["value"], float)[idx]
+        ok &= np.abs(own - lco.parameter_value) <= 1e-9 * np.maximum(np.abs(own), 1e-300)
     if not np.any(ok):
         return float("nan")
     return float(np.max(np.abs(lco.hb_theta_peak[ok] - lco.theta_peak[ok]) / lco.theta_peak[ok]))
