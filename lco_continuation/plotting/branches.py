@@ -117,7 +117,8 @@ def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
             ax.set_ylim(0.9, max(top, 1.5) * 1.05)
     xlabel = "speed (m/s)" if is_speed else branches[0].parameter.replace("_", " ")
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("peak hinge angle theta_peak / delta (harmonic balance)" if quantity == "amplitude"
+    ax.set_ylabel("peak hinge angle theta_peak / delta (exact orbit; balance where none)"
+                  if quantity == "amplitude"
                   else "LCO frequency (Hz)")
     ax.set_title(title or ("LCO amplitude" if quantity == "amplitude" else "LCO frequency"))
     ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
