@@ -661,11 +661,14 @@ def trace_in_parameter(model, hinge, speed_branches: Sequence[LCOBranch], parame
                        speed: float, parameter_range, options: TraceOptions = TraceOptions(),
                        log=lambda m: None) -> List[LCOBranch]:
     """LCO branches in a hinge parameter (stiffness, stiffness_ratio, freeplay) at fixed
-    ``speed``, seeded where the speed branches cross that speed."""
-    tr = _Tracer(model, hinge, options, [speed], parameter, speed, parameter_range)
+    ``speed``, seeded where the speed branches cross that speed (with each speed
+    branch's H where ``options.harmonics`` is None)."""
+    from dataclasses import replace
     out: List[LCOBranch] = []
     val0 = float(hinge.parameters[parameter])
     for sb in speed_branches:
+        opts = options if options.harmonics is not None else replace(options, harmonics=sb.harmonics)
+        tr = _Tracer(model, hinge, opts, [speed], parameter, speed, parameter_range)
         cb = sb.continuation
         s = sb.speed - speed
         idx = np.nonzero(np.sign(s[:-1]) * np.sign(s[1:]) <= 0)[0]
@@ -673,7 +676,7 @@ def trace_in_parameter(model, hinge, speed_branches: Sequence[LCOBranch], parame
             ci = int(sb.continuation_index[i]) if sb.continuation_index is not None else int(i)
             w = 2 * np.pi * sb.frequency_hz[i]
             hb = tr.problem(omega_scale=w)
-            q = _coeffs(cb, ci, hinge, options)
+            q = _coeffs(cb, ci, hinge, opts)
             u0, p0 = hb.pack(q, _omega(cb, ci), val0)
             u, p, ok, _, _ = correct(hb.continuation_problem(), u0, p0, tr.options(hb))
             if not ok or any(_on_branch(b, speed, hb.theta1(u), hb.omega(u) / 2 / np.pi) for b in out):

@@ -53,3 +53,19 @@ def test_staged_model_equals_in_memory_chain(run):
     direct = typical_section_model(case)
     assert np.allclose(staged.state_matrix(20.0, 2.0), direct.state_matrix(20.0, 2.0),
                        rtol=1e-10, atol=1e-10)
+
+
+def test_branches_stage_in_hinge_stiffness(tmp_path):
+    """`branches.parameter: stiffness` with H left to convergence: the stage traces the
+    speed branches (each with its H), then branches in K_theta at `branches.speed`, and
+    writes them with the parameter's values (each point carries `stiffness`)."""
+    import yaml
+    from lco_continuation.cases import parse_case
+    data = yaml.safe_load(CASE.read_text())
+    data.setdefault("branches", {}).update(parameter="stiffness", speed=15.0)
+    case = parse_case(data)
+    res = run_case(case, tmp_path, only=["branches"], quiet=True, log=lambda m: None)
+    brs = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    assert brs and all(b["parameter"] == "stiffness" and b["harmonics"] for b in brs)
+    ks = [p["stiffness"] for b in brs for p in b["points"]]
+    assert min(ks) < case.hinge.stiffness < max(ks)
