@@ -719,7 +719,6 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
     (:func:`half_wave`) the orbit is solved on its half period (``switching_orbit``'s
     ``mirror``): the symmetric counterpart of the balance, also where a symmetric orbit
     has lost stability to a pair of asymmetric ones (symmetry-breaking pitchfork)."""
-    from . import fourier
     hinge = hb.hinge_at(p)
     U = hb.speed_at(p)
     q = hb.coefficients(u)
@@ -734,16 +733,11 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
         return PeriodicOrbit(np.full(N, np.nan), np.nan, np.full(N, np.nan + 0j), np.nan, False, np.nan,
                              (np.nan, np.nan), False, np.inf, 0, "no harmonic-balance orbit (omega <= 0)",
                              "switching")
-    ph = fourier.crossing_phases(q, hb.harmonics, bp)
+    ph, dur, regions, ilev = balance_switches(hb, u, p)
     reason = ""
     A_ref, md = hb.reference_modes(p)
     flows = region_flows(system, known={A_ref.tobytes(): md}, scale=hb.balance_scale) if ph.size >= 2 else None
     if flows is not None and all(f.ok for f in flows):
-        th = fourier.sample_matrix(hb.harmonics, ph) @ q
-        ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
-        mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
-        regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
-        dur = np.diff(np.append(ph, ph[0] + 2 * np.pi)) / w
         xs = hb.states_at(u, p, ph[:1])[0]
         R = bp.size + 1
         mirror = half_wave(q, hb.harmonics) and mirror_symmetric(system)
@@ -1008,18 +1002,29 @@ def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2, start=None):
                          (X[0].copy(), tau.copy(), np.array(regions), np.array(ilev)))
 
 
-def balance_sequence(hb, u, p):
-    """The balance's switching sequence over one period: ``(durations, regions)`` from
-    its crossing phases (empty if theta crosses no breakpoint)."""
+def balance_switches(hb, u, p):
+    """The balance's switching sequence over one period: ``(phases, durations, regions,
+    levels)`` -- the phases (rad) where theta crosses a breakpoint, the durations (s)
+    of the segments that start there, each segment's region and the breakpoint index
+    crossed at its start (empty arrays if theta crosses none)."""
     from . import fourier
     q = hb.coefficients(u)
     bp = np.asarray(hb.hinge_at(p).breakpoints, float)
     ph = fourier.crossing_phases(q, hb.harmonics, bp)
     if ph.size < 2:
-        return np.zeros(0), np.zeros(0, int)
+        e = np.zeros(0, int)
+        return ph, np.zeros(0), e, e
+    th = fourier.sample_matrix(hb.harmonics, ph) @ q
+    ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
     mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
     regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
-    return np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u), regions
+    return ph, np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u), regions, ilev
+
+
+def balance_sequence(hb, u, p):
+    """``(durations, regions)`` of :func:`balance_switches`."""
+    _, dur, regions, _ = balance_switches(hb, u, p)
+    return dur, regions
 
 
 def _hold(dur, regions, balance_seq, dtau, hinge, neighbour=None):

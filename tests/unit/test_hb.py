@@ -180,14 +180,8 @@ def test_certificate_rejects_a_segment_that_leaves_its_region(section):
 def _hb_sequence(hb, u, p, hinge):
     """The balance's switching sequence: (state at the first switch, durations,
     regions, breakpoint index of each switch)."""
-    q = hb.coefficients(u)
-    bp = np.asarray(hinge.breakpoints)
-    ph = fourier.crossing_phases(q, hb.harmonics, bp)
-    th = fourier.sample_matrix(hb.harmonics, ph) @ q
-    ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
-    mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
-    regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
-    dur = np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u)
+    from lco_continuation.hb.floquet import balance_switches
+    ph, dur, regions, ilev = balance_switches(hb, u, p)
     return hb.states_at(u, p, ph[:1])[0], dur, regions, ilev
 
 
