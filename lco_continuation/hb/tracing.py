@@ -574,7 +574,7 @@ def _trace_family(tr: "_Tracer", fam, out, speeds) -> Optional[LCOBranch]:
 
 
 #: the harmonics tried where the case leaves H to convergence (a case may set more)
-HARMONICS_LADDER = (9, 15, 21, 27)
+HARMONICS_LADDER = (9, 15, 21, 27, 39, 51)
 
 
 def hb_error(lco: LCOBranch) -> float:

@@ -151,3 +151,32 @@ def test_lco3_symmetry_breaking_pitchfork(wing, lco3):
     assert abs(hi + lo) > 1e-2 * hinge.freeplay
     xT = _integrate(model, hinge, U, asym.state0, asym.period)
     assert np.linalg.norm(xT - asym.state0) <= 1e-6 * np.linalg.norm(asym.state0)
+
+
+def test_flutter_mode_branch_harmonic_convergence(wing, reference_wing_rfa):
+    """Issue 5 acceptance 3 on the wing's bending-torsion flutter-mode family (about 30 Hz,
+    born at the linear flutter speed with the full hinge stiffness): the 1.2 kHz hinge
+    mode is about the 40th harmonic of this LCO, so H = 27 leaves the balance tens of
+    per cent off the exact orbits (session 2: up to 50 %) and the convergence ladder goes
+    on until the whole branch is within 1 %. Acceptance 5 on it: theta_peak grows
+    towards the amplitude bound (20 delta) as the speed approaches the linear flutter
+    speed with the full stiffness (root locus 275.7 m/s, tests/verification/test_flutter_wing.py)."""
+    from dataclasses import replace
+    from lco_continuation.hb.tracing import hb_error
+    case = reference_wing_rfa[0]
+    model, hinge, _, df = wing
+    fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 30.0))
+    brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
+                            TraceOptions(harmonics=None), df=replace(df, families=(fam,)))
+    assert len(brs) == 1
+    b = brs[0]
+    assert b.shooting_converged.mean() >= 0.97
+    assert hb_error(b) <= 0.01
+    rec = b.harmonic_convergence
+    tried = {r["harmonics"]: r.get("branch_error", r.get("seed_error")) for r in rec}
+    assert b.harmonics > 27
+    assert 27 in tried and tried[27] > 0.01
+    d = hinge.freeplay
+    top = int(np.argmax(b.theta_peak))
+    assert b.theta_peak[top] >= 15 * d
+    assert b.speed[top] == pytest.approx(275.7, rel=0.002)
