@@ -60,9 +60,11 @@ def _memo_crossings():
     return crossings
 
 
-def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log):
+def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log, artefact=()):
     """The lowest LCO speed three ways: IPOPT on the HB equations (seeded at each
-    branch's slowest point), the folds located by continuation, Tang's rule."""
+    branch's slowest point), the folds located by continuation, Tang's rule. A failed
+    optimisation that ended inside one of the ``artefact`` speed windows (where the
+    linear model is unstable only through the RFA's extrapolation) says so."""
     from ..hb.optimize import lowest_lco_speed_on_branch
     from ..nonlinear.describing import tang_rule
     per = []
@@ -72,6 +74,11 @@ def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log)
         r = lowest_lco_speed_on_branch(model, hinge, b, (speeds[0], speeds[-1]), amplitude_max)
         d = {"branch": b.id}
         d.update(r.summary())
+        win = [w for w in artefact if w[0] <= d["speed"] <= w[1]]
+        if not d["success"] and win:
+            d["status"] += (f"; it ended at {d['speed']:.6g} m/s, inside the speed window {win[0]} where "
+                            "the linear model is unstable only through the RFA's extrapolation beyond "
+                            "the tabulated k: the optimisation followed that artefact")
         per.append(d)
     ok = [d for d in per if d["success"]]
     best = min(ok, key=lambda d: d["speed"]) if ok else None
@@ -162,13 +169,13 @@ def run(ctx) -> list:
     if cfg.method in ("describing_function", "both") and cfg.parameter == "speed":
         sections += _df_sections(df, len(sections) + 1)
     t1 = time.perf_counter()
-    lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
-                           ctx.log)
     # a fold inside a speed window where the linear model is unstable only through the
     # rational approximation's extrapolation (flutter stage) is that artefact's, not the hinge's
     fl = ctx.results.get("flutter") or {}
     real = fl.get("unstable_windows") or []
     artefact = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
+    lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
+                           ctx.log, artefact)
     low = lowest.get("continuation_lowest_point")
     if low is not None and any(lo <= low <= hi for lo, hi in artefact):
         lowest["artefact_warning"] = (

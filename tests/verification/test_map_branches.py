@@ -52,7 +52,21 @@ def test_map_lcos_lie_on_hb_branches(results):
     _check_map_lcos_on_branches(*results, n_min=10)
 
 
-def test_reference_wing_map_lcos_lie_on_hb_branches(tmp_path):
+@pytest.fixture(scope="module")
+def wing_run(tmp_path_factory):
+    """cases/bae2004_wing_freeplay.yaml through the branches and map stages."""
+    out = tmp_path_factory.mktemp("wing_map")
+    wing = load_case(CASE.parent / "bae2004_wing_freeplay.yaml")
+    return wing, out, run_case(wing, out, only=["branches", "map"], quiet=True, log=lambda m: None)
+
+
+def _artefact_windows(res):
+    fl = res["flutter"]
+    real = fl.get("unstable_windows") or []
+    return [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
+
+
+def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     """The same on the reference wing (cases/bae2004_wing_freeplay.yaml, free-play, its
     map: 24 speeds x 5 initial angles, 2 s each): LCO 1 (~15 Hz) and LCO 2 (~55 Hz)
     cells of the map lie on harmonic-balance branches within 1 % (plus the branch's
@@ -61,13 +75,33 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(tmp_path):
     (the flutter section's unstable_windows_with_extrapolation: a 170-180 Hz mode at
     k = 6-8 below ~58 m/s, docs/time_domain.md) are left out: responses there are driven
     by that artefact, not by the hinge."""
-    wing = load_case(CASE.parent / "bae2004_wing_freeplay.yaml")
-    res = run_case(wing, tmp_path, only=["branches", "map"], quiet=True, log=lambda m: None)
-    fl = res["flutter"]
-    real = fl.get("unstable_windows") or []
-    artefact = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
+    wing, _, res = wing_run
+    artefact = _artefact_windows(res)
     assert artefact and all(hi < 100.0 for lo, hi in artefact)
 
     def skip(U):
         return any(lo <= U <= hi + 5.0 for lo, hi in artefact)
     _check_map_lcos_on_branches(wing, res, n_min=20, skip_speed=skip)
+
+
+def test_reference_wing_branches_stage(wing_run):
+    """Issue 5 acceptance 3 as the branches stage runs it (H by convergence, the case's
+    default): every harmonic-balance branch of the reference wing has its balance's
+    theta_peak within 1 % of the exact orbits' (hb_theta_peak_error), with the H tried
+    recorded. The lowest LCO speed: where the continuation's lowest point lies in a speed
+    window where the linear model is unstable only through the RFA's extrapolation, the
+    summary warns, and an optimisation that failed inside such a window says so."""
+    import json
+    _, out, res = wing_run
+    hb = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    assert len(hb) >= 4
+    for b in hb:
+        assert b["hb_theta_peak_error"] is not None and b["hb_theta_peak_error"] <= 0.01, b["family"]
+        assert b["harmonic_convergence"][-1]["harmonics"] == b["harmonics"]
+    low = json.loads((out / "branches_summary.json").read_text())["lowest_lco_speed"]
+    artefact = _artefact_windows(res)
+    inside = any(lo <= low["continuation_lowest_point"] <= hi for lo, hi in artefact)
+    assert ("artefact_warning" in low) == inside
+    for d in low["per_branch"]:
+        if not d["success"] and any(lo <= d["speed"] <= hi for lo, hi in artefact):
+            assert "only through the RFA's extrapolation" in d["status"]
