@@ -518,8 +518,9 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
     within 0.5 % of the exact orbit in theta_peak, raised (up to the ladder's end) while
     the traced branch is not within 1 % (where the exact orbit is known); each branch
     records its H and the errors found (``harmonic_convergence``; ``hb_error``). Where
-    the ladder ends before 1 %, the branch says so: its reported theta_peak, period,
-    state and stability are the exact orbit's in any case."""
+    the ladder ends before 1 %, the branch of the H that came closest is kept and its
+    ``hb_error`` says how far it is: its reported theta_peak, period, state and
+    stability are the exact orbit's in any case."""
     from ..nonlinear.describing import describing_function_branches
     if df is None:
         df = describing_function_branches(model, hinge, speeds, amplitude_max=options.amplitude_max)
@@ -574,7 +575,7 @@ def _trace_family(tr: "_Tracer", fam, out, speeds) -> Optional[LCOBranch]:
 
 
 #: the harmonics tried where the case leaves H to convergence (a case may set more)
-HARMONICS_LADDER = (9, 15, 21, 27, 39, 51)
+HARMONICS_LADDER = (9, 15, 21, 27, 39, 51, 63)
 
 
 def hb_error(lco: LCOBranch) -> float:
@@ -637,7 +638,7 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
     from dataclasses import replace
     H0, seed_errs = _seed_harmonics(model, hinge, speeds, fam, ladder, seed_tol)
     record = [{"harmonics": int(h), "seed_error": float(e)} for h, e in seed_errs]
-    lco = None
+    lco, best = None, None
     for H in ladder[ladder.index(H0):]:
         tr = _Tracer(model, hinge, replace(options, harmonics=H), speeds)
         cand = _trace_family(tr, fam, out, speeds)
@@ -651,6 +652,12 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
         lco = cand
         if not np.isfinite(err) or err <= branch_tol:
             break
+        if best is None or err < best[0]:
+            best = (err, cand)
+    else:
+        # the ladder ended above the tolerance: the branch of the H that came closest
+        if best is not None:
+            lco = best[1]
     if lco is None:
         return None
     object.__setattr__(lco, "harmonic_convergence", tuple(record))

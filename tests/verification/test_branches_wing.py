@@ -84,7 +84,8 @@ def test_lco3_harmonic_convergence(lco3):
     assert lco3.shooting_converged.mean() >= 0.97
     assert hb_error(lco3) <= 0.01
     rec = lco3.harmonic_convergence
-    assert [r for r in rec if "branch_error" in r][-1]["harmonics"] == lco3.harmonics
+    assert [r["branch_error"] for r in rec if r["harmonics"] == lco3.harmonics and "branch_error" in r] \
+        == [pytest.approx(hb_error(lco3))]
     errs9 = [r.get("seed_error", r.get("branch_error")) for r in rec if r["harmonics"] == 9]
     assert errs9 and errs9[0] > 0.01
     assert lco3.harmonics > 9
@@ -153,18 +154,26 @@ def test_lco3_symmetry_breaking_pitchfork(wing, lco3):
     assert np.linalg.norm(xT - asym.state0) <= 1e-6 * np.linalg.norm(asym.state0)
 
 
-def test_flutter_mode_branch_harmonic_convergence(wing, reference_wing_rfa):
+@pytest.mark.parametrize("case_name", ["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
+def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
     """Issue 5 acceptance 3 on the wing's bending-torsion flutter-mode family (about 30 Hz,
-    born at the linear flutter speed with the full hinge stiffness): the 1.2 kHz hinge
+    born at the linear flutter speed with the full hinge stiffness), free-play and
+    bilinear a = 0.1 (the same model.npz; the hinge law differs): the 1.2 kHz hinge
     mode is about the 40th harmonic of this LCO, so H = 27 leaves the balance tens of
     per cent off the exact orbits (session 2: up to 50 %) and the convergence ladder goes
     on until the whole branch is within 1 %. Acceptance 5 on it: theta_peak grows
     towards the amplitude bound (20 delta) as the speed approaches the linear flutter
     speed with the full stiffness (root locus 275.7 m/s, tests/verification/test_flutter_wing.py)."""
     from dataclasses import replace
+    from pathlib import Path
+    from lco_continuation.cases import load_case
     from lco_continuation.hb.tracing import hb_error
-    case = reference_wing_rfa[0]
+    from lco_continuation.nonlinear.describing import describing_function_branches
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / f"{case_name}.yaml")
     model, hinge, _, df = wing
+    if case.hinge.stiffness_ratio:
+        hinge = case.hinge_law()
+        df = describing_function_branches(model, hinge, case.flight.speeds.values(), amplitude_max=20.0)
     fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 30.0))
     brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
                             TraceOptions(harmonics=None), df=replace(df, families=(fam,)))

@@ -97,7 +97,8 @@ def test_reference_wing_branches_stage(wing_run):
     assert len(hb) >= 4
     for b in hb:
         assert b["hb_theta_peak_error"] is not None and b["hb_theta_peak_error"] <= 0.01, b["family"]
-        assert b["harmonic_convergence"][-1]["harmonics"] == b["harmonics"]
+        assert [r["branch_error"] for r in b["harmonic_convergence"]
+                if r["harmonics"] == b["harmonics"] and "branch_error" in r] == [b["hb_theta_peak_error"]]
     low = json.loads((out / "branches_summary.json").read_text())["lowest_lco_speed"]
     artefact = _artefact_windows(res)
     inside = any(lo <= low["continuation_lowest_point"] <= hi for lo, hi in artefact)
