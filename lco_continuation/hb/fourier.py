@@ -211,6 +211,13 @@ def extrema(q, harmonics: int, samples: int | None = None):
     """(min, max) of theta(tau) over a period: the extreme samples refined by Newton
     iterations on theta'(tau) = 0 (both at once; a refinement is kept only where it
     stays within a sample step and improves the sampled value)."""
+    (lo, hi), _ = extrema_phases(q, harmonics, samples)
+    return lo, hi
+
+
+def extrema_phases(q, harmonics: int, samples: int | None = None):
+    """``((min, max), (tau_min, tau_max))``: :func:`extrema` and the phases where theta
+    takes them."""
     q = np.asarray(q, float)
     M = samples or 32 * (harmonics + 1)
     tau, E = _grid(harmonics, M)
@@ -232,6 +239,7 @@ def extrema(q, harmonics: int, samples: int | None = None):
             break
     ok = np.abs(x - x0) <= 2 * np.pi / M
     val = (np.exp(1j * np.outer(x, n)) @ qc).real
-    lo = min(best[0], val[0]) if ok[0] else best[0]
-    hi = max(best[1], val[1]) if ok[1] else best[1]
-    return float(lo), float(hi)
+    use = ok & np.array([val[0] < best[0], val[1] > best[1]])
+    ext = np.where(use, val, best)
+    ph = np.where(use, x, x0)
+    return (float(ext[0]), float(ext[1])), (float(ph[0]), float(ph[1]))

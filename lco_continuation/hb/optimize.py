@@ -1,22 +1,28 @@
 """The lowest LCO speed by optimisation (issue 5): minimize the speed U over the
 harmonic-balance solutions,
 
-    min U   subject to   R(q, omega, U) = 0,   delta <= theta1 <= amplitude_max delta,
+    min U   subject to   R(q, omega, U) = 0,   theta_peak >= delta,   theta1 <= amplitude_max delta,
 
 with IPOPT (Waechter & Biegler 2006, interior point) through ``casadi.nlpsol``. The
 equations are :class:`~lco_continuation.hb.problem.HarmonicBalance`'s residual with its
 exact Jacobian, given to CasADi as a :class:`casadi.Callback` (the exact moment
-coefficients depend on the switching phases, which are not CasADi expressions); the
-Hessian of the Lagrangian comes from CasADi's finite differences of that Jacobian
-(limited-memory BFGS was less robust: from the same seed it sometimes stepped across the
-fold into the region without solutions). IPOPT is a local method: seeded far from the fold (e.g. at a coarse describing-function point) it may
-step across the fold into the region without solutions, so it is seeded from the
-slowest point of a traced branch (:func:`lowest_lco_speed_on_branch`). On the
-one-dimensional solution curve a local minimum of U is either a fold (the LCO onset
-speed of that family: dU/ds = 0, the turning point that continuation locates) or the
-grazing end (theta1 = delta: the branch is born at the in-gap flutter speed with U
-increasing with amplitude). Tang, Dowell & Virgin (1998)'s rule
-(nonlinear/describing.py ``tang_rule``) estimates the same speed from the linear model.
+coefficients depend on the switching phases, which are not CasADi expressions), with
+theta_peak and its gradient (the basis at the peak's phase). The lower bound is on
+theta_peak, the condition for the orbit to reach the gap edges: a bound theta1 >= delta
+(session 1) cut the branches where higher harmonics carry theta over the edges with
+theta1 < delta (the reference wing's LCO 1: theta1 = delta at 103 m/s with theta_peak
+1.03 delta), and from seeds below it IPOPT wandered off. The Hessian of the Lagrangian
+is limited-memory BFGS, and where that does not succeed CasADi's finite differences of
+the analytic Jacobian. IPOPT is a local method: seeded far from the fold (e.g. at a
+coarse describing-function point) it may step across the fold into the region without
+solutions, so it is seeded from the slowest point of a traced branch
+(:func:`lowest_lco_speed_on_branch`) with a small initial barrier parameter (so that it
+stays there rather than first moving into the interior). On the one-dimensional
+solution curve a local minimum of U is either a fold (the LCO onset speed of that
+family: dU/ds = 0, the turning point that continuation locates) or the grazing end
+(theta_peak = delta: the branch is born at the in-gap flutter speed with U increasing
+with amplitude). Tang, Dowell & Virgin (1998)'s rule (nonlinear/describing.py
+``tang_rule``) estimates the same speed from the linear model.
 """
 from __future__ import annotations
 
@@ -37,7 +43,7 @@ class LowestSpeedResult:
     """``speed`` (m/s), ``frequency_hz``, ``theta1`` and ``theta_peak`` (rad, of the
     harmonic-balance orbit) at the minimum; ``success`` and IPOPT's ``status`` and
     ``iterations``; ``active`` names a bound that holds at the minimum ("grazing":
-    theta1 = delta, "amplitude_max", "speed_range") or is None (a fold), or
+    theta_peak = delta, "amplitude_max", "speed_range") or is None (a fold), or
     "table_k_max" (then not a success) where the minimum lies beyond the tabulated
     reduced frequencies;
     ``coefficients`` q (rad) of theta; ``harmonics``."""
@@ -60,10 +66,21 @@ class LowestSpeedResult:
                 "harmonics": self.harmonics}
 
 
+def _constraints(hb: HarmonicBalance, z):
+    """[R(z); theta_peak / delta] and its Jacobian (z = [u, p] scaled)."""
+    u, p = z[:-1], z[-1]
+    R, J = hb.residual_and_jacobian(u, p)
+    d = hb.theta_scale
+    g = np.append(R, hb.theta_peak(u) / d)
+    G = np.vstack([J, np.append(hb.theta_peak_gradient(u) / d, 0.0)])
+    return g, G
+
+
 def _callbacks(hb: HarmonicBalance):
-    """CasADi Callbacks R(z) and dR/dz of the scaled harmonic-balance problem."""
+    """CasADi Callbacks g(z) and dg/dz: the scaled harmonic-balance residual R and
+    theta_peak / delta (bounded below by 1: the orbit reaches the gap edges)."""
     import casadi as ca
-    nz, nr = hb.n_unknowns + 1, hb.n_unknowns
+    nz, nr = hb.n_unknowns + 1, hb.n_unknowns + 1
 
     class Jac(ca.Callback):
         def __init__(self, name, opts={}):
@@ -83,8 +100,7 @@ def _callbacks(hb: HarmonicBalance):
             return ca.Sparsity.dense(nr, nz)
 
         def eval(self, arg):
-            z = np.array(arg[0]).ravel()
-            return [hb.residual_and_jacobian(z[:-1], z[-1])[1]]
+            return [_constraints(hb, np.array(arg[0]).ravel())[1]]
 
     class Res(ca.Callback):
         def __init__(self, name, opts={}):
@@ -104,8 +120,7 @@ def _callbacks(hb: HarmonicBalance):
             return ca.Sparsity.dense(nr, 1)
 
         def eval(self, arg):
-            z = np.array(arg[0]).ravel()
-            return [hb.residual_and_jacobian(z[:-1], z[-1])[0]]
+            return [_constraints(hb, np.array(arg[0]).ravel())[0]]
 
         def has_jacobian(self):
             return True
@@ -123,8 +138,8 @@ def lowest_lco_speed(model, hinge, seed: Sequence[float], harmonics: int = 9,
                      speed_range: Sequence[float] = (0.0, np.inf), amplitude_max: float = 20.0,
                      tol: float = 1e-10, max_iter: int = 300, coefficients=None) -> LowestSpeedResult:
     """The lowest speed (m/s) of the LCO family through ``seed = (amplitude rad,
-    omega rad/s, speed m/s)``, with ``harmonics`` H, speeds within ``speed_range`` and
-    theta1 between delta and ``amplitude_max`` delta. The seed (the one-harmonic orbit
+    omega rad/s, speed m/s)``, with ``harmonics`` H, speeds within ``speed_range``,
+    theta_peak at least delta and theta1 at most ``amplitude_max`` delta. The seed (the one-harmonic orbit
     of that amplitude, or theta's ``coefficients`` q if given, e.g. a point of a traced
     branch) is first corrected to a harmonic-balance solution at its amplitude."""
     import casadi as ca
@@ -153,34 +168,51 @@ def lowest_lco_speed(model, hinge, seed: Sequence[float], harmonics: int = 9,
     X = ca.MX.sym("z", nz)
     lbx = np.full(nz, -np.inf)
     ubx = np.full(nz, np.inf)
-    lbx[1], ubx[1] = 1.0, amplitude_max          # theta1 / delta (b_1 = 0, a_1 >= 0)
+    lbx[1], ubx[1] = 0.0, amplitude_max          # theta1 / delta (b_1 = 0, a_1 >= 0)
     lbx[-2], ubx[-2] = 0.25, 4.0                 # omega / omega_seed
     lbx[-1] = lo / hb.parameter_scale
     ubx[-1] = hi / hb.parameter_scale if np.isfinite(hi) else np.inf
     z0 = np.append(u, p)
     z0 = np.clip(z0, lbx, ubx)
     g = res_cb(X)
-    lbg, ubg = np.zeros(hb.n_unknowns), np.zeros(hb.n_unknowns)
+    # the balance's equations, and theta_peak >= delta: the orbit reaches the gap edges
+    # (a bound theta1 >= delta instead cut the branches where the higher harmonics carry
+    # theta over the edge with theta1 < delta); the upper bound is on theta1 (smooth;
+    # theta_peak's location jumps between ripples at large amplitude)
+    lbg = np.append(np.zeros(hb.n_unknowns), 1.0)
+    ubg = np.append(np.zeros(hb.n_unknowns), np.inf)
     k_max = None if getattr(model, "k", None) is None else float(np.max(model.k))
     nlp = {"x": X, "f": X[-1], "g": g}
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": tol,
-            "ipopt.constr_viol_tol": 1e-10, "ipopt.max_iter": max_iter}
-    solver = ca.nlpsol("lowest_lco_speed", "ipopt", nlp, opts)
-    sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    st = solver.stats()
-    z = np.array(sol["x"]).ravel()
-    u, p = z[:-1], z[-1]
-    status = str(st.get("return_status", ""))
-    viol = float(np.max(np.abs(hb.residual_and_jacobian(u, p)[0])))
-    # at an active bound with a kinked residual (grazing) IPOPT may end on "search
-    # direction too small": a feasible point it cannot improve
-    success = status in _ACCEPTED and viol <= 1e-8
+            "ipopt.constr_viol_tol": 1e-10, "ipopt.max_iter": max_iter,
+            # seeded at (or next to) the minimum: a small initial barrier keeps IPOPT
+            # there instead of pushing the iterate into the interior first
+            "ipopt.mu_init": 1e-6, "ipopt.bound_push": 1e-9, "ipopt.bound_frac": 1e-9}
+    iterations = 0
+    for hessian in ("limited-memory", "exact"):
+        # limited-memory BFGS first (no second derivatives: ~0.1 s); where it does not
+        # succeed, the Lagrangian's Hessian by CasADi's finite differences of the
+        # analytic Jacobian (one Jacobian per unknown per iteration: seconds at H = 51)
+        solver = ca.nlpsol("lowest_lco_speed", "ipopt", nlp,
+                           dict(opts, **{"ipopt.hessian_approximation": hessian}))
+        sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        st = solver.stats()
+        iterations += int(st.get("iter_count", 0))
+        z = np.array(sol["x"]).ravel()
+        u, p = z[:-1], z[-1]
+        status = str(st.get("return_status", ""))
+        viol = float(np.max(np.abs(hb.residual_and_jacobian(u, p)[0])))
+        # at an active bound with a kinked residual (grazing) IPOPT may end on "search
+        # direction too small": a feasible point it cannot improve
+        success = status in _ACCEPTED and viol <= 1e-8
+        if success:
+            break
     active = None
-    a1 = u[1]
-    if a1 <= 1.0 + 1e-6:
+    pk = hb.theta_peak(u) / delta
+    if pk <= 1.0 + 1e-6:
         active = "grazing"
-    elif a1 >= amplitude_max - 1e-6:
+    elif u[1] >= amplitude_max - 1e-6:
         active = "amplitude_max"
     elif p <= lbx[-1] + 1e-9 or p >= ubx[-1] - 1e-9:
         active = "speed_range"
@@ -190,7 +222,7 @@ def lowest_lco_speed(model, hinge, seed: Sequence[float], harmonics: int = 9,
         success, active = False, "table_k_max"
         status += " (minimum beyond the tabulated reduced frequencies)"
     return LowestSpeedResult(hb.speed_at(p), hb.omega(u) / (2 * np.pi), hb.theta1(u), hb.theta_peak(u),
-                             success, status, int(st.get("iter_count", 0)),
+                             success, status, iterations,
                              active, hb.coefficients(u), harmonics)
 
 

@@ -460,6 +460,15 @@ class HarmonicBalance:
         lo, hi = self.theta_range(u)
         return max(abs(lo), abs(hi))
 
+    def theta_peak_gradient(self, u) -> np.ndarray:
+        """d theta_peak / d u (scaled unknowns; omega's entry 0): at the phase tau* of the
+        peak theta'(tau*) = 0, so the derivative is the basis there (envelope theorem;
+        theta_peak does not depend on omega at fixed coefficients)."""
+        (lo, hi), (tlo, thi) = fourier.extrema_phases(self.coefficients(u), self.harmonics)
+        sign, tau = (1.0, thi) if abs(hi) >= abs(lo) else (-1.0, tlo)
+        e = fourier.sample_matrix(self.harmonics, [tau])[0]
+        return np.append(sign * e[self._free] * self.theta_scale, 0.0)
+
     def theta1(self, u) -> float:
         """First-harmonic amplitude (rad)."""
         q = self.coefficients(u)

@@ -74,6 +74,13 @@ def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log,
         r = lowest_lco_speed_on_branch(model, hinge, b, (speeds[0], speeds[-1]), amplitude_max)
         d = {"branch": b.id}
         d.update(r.summary())
+        # the same speed from the continuation: the branch's lowest fold and lowest point
+        bf = [sp["speed"] for sp in b.special_points if sp["type"] == "fold"]
+        d["continuation_fold"] = min(bf) if bf else None
+        d["continuation_lowest_point"] = float(np.min(b.speed))
+        # against the fold where IPOPT ends on one (no bound active), else the lowest point
+        ref = d["continuation_fold"] if d["active_bound"] is None and bf else d["continuation_lowest_point"]
+        d["relative_difference"] = (d["speed"] / ref - 1.0) if d["success"] else None
         win = [w for w in artefact if w[0] <= d["speed"] <= w[1]]
         if not d["success"] and win:
             d["status"] += (f"; it ended at {d['speed']:.6g} m/s, inside the speed window {win[0]} where "
@@ -177,9 +184,13 @@ def run(ctx) -> list:
     lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
                            ctx.log, artefact)
     low = lowest.get("continuation_lowest_point")
-    if low is not None and any(lo <= low <= hi for lo, hi in artefact):
+    opt = (lowest.get("optimisation") or {}).get("speed")
+    inside = [(name, v) for name, v in (("the continuation's lowest point", low), ("the optimisation's", opt))
+              if v is not None and any(lo <= v <= hi for lo, hi in artefact)]
+    if inside:
         lowest["artefact_warning"] = (
-            f"the continuation's lowest point, {low:.6g} m/s, lies where the linear model is unstable "
+            f"{' and '.join(f'{name}, {v:.6g} m/s,' for name, v in inside)} "
+            f"{'lie' if len(inside) > 1 else 'lies'} where the linear model is unstable "
             f"only through the RFA's extrapolation beyond the tabulated k ({artefact}): orbits there "
             "are driven by that artefact (tabulate higher k, or rfa.dissipative)")
         ctx.log(f"[branches] warning: {lowest['artefact_warning']}")

@@ -269,3 +269,27 @@ def test_a_vanishing_excursion_is_removed_across_the_half_period(section):
     assert reg2.tolist() == [0, 1] and lev2.tolist() == [0, 0]
     assert dur2 == pytest.approx([0.5 + 0.04 + 3.3, 3.0])
     assert np.allclose(x2, flows[1].advance(x, 3.0), rtol=1e-12, atol=0)
+
+
+def test_theta_peak_gradient_matches_finite_differences(section):
+    """d theta_peak / du (the lowest-speed optimisation's constraint, hb/optimize.py)
+    against central differences of theta_peak, and theta_peak against a dense sampling
+    of theta; omega's entry is zero (theta_peak depends on the coefficients only)."""
+    model, hinge = section
+    hb = HarmonicBalance(model, hinge, harmonics=7, omega_scale=66.0)
+    rng = np.random.default_rng(5)
+    d = hb.theta_scale
+    for _ in range(4):
+        q = d * np.concatenate([[0.1], [2.0, 0.0], 0.3 * rng.standard_normal(2 * 7 - 2)])
+        u, _ = hb.pack(q, 60.0, 10.0)
+        tau = np.linspace(0, 2 * np.pi, 200001)
+        dense = np.max(np.abs(fourier.sample_matrix(7, tau) @ q))
+        # the refined extreme is at least the sampled one and within the sampling's
+        # O((H dtau)^2) error of it
+        assert dense * (1 - 1e-13) <= hb.theta_peak(u) <= dense * (1 + 1e-8)
+        g = hb.theta_peak_gradient(u)
+        assert g[-1] == 0.0
+        eps = 1e-7
+        fd = np.array([(hb.theta_peak(u + eps * e) - hb.theta_peak(u - eps * e)) / (2 * eps)
+                       for e in np.eye(u.size)])
+        np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-7 * d)

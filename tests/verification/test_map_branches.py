@@ -101,8 +101,16 @@ def test_reference_wing_branches_stage(wing_run):
                 if r["harmonics"] == b["harmonics"] and "branch_error" in r] == [b["hb_theta_peak_error"]]
     low = json.loads((out / "branches_summary.json").read_text())["lowest_lco_speed"]
     artefact = _artefact_windows(res)
-    inside = any(lo <= low["continuation_lowest_point"] <= hi for lo, hi in artefact)
+    speeds = [low["continuation_lowest_point"], (low["optimisation"] or {}).get("speed")]
+    inside = any(lo <= v <= hi for v in speeds if v is not None for lo, hi in artefact)
     assert ("artefact_warning" in low) == inside
     for d in low["per_branch"]:
         if not d["success"] and any(lo <= d["speed"] <= hi for lo, hi in artefact):
             assert "only through the RFA's extrapolation" in d["status"]
+    # IPOPT (min U subject to the balance) and the continuation agree on each branch's
+    # lowest speed: a located fold (two algorithms on the same equations: 1e-7), or the
+    # amplitude bound on the flutter-mode branch (the continuation's last point there: 1e-3)
+    ok = [d for d in low["per_branch"] if d["success"]]
+    assert len(ok) == len(low["per_branch"]) >= 4
+    for d in ok:
+        assert abs(d["relative_difference"]) <= (1e-7 if d["active_bound"] is None else 1e-3), d
