@@ -104,7 +104,7 @@ class Flutter(Section):
 class Branches(Section):
     harmonics: Optional[PositiveInt] = Field(None, le=64, description="harmonic-balance harmonics (default: by convergence)")
     parameter: Literal["speed", "stiffness", "stiffness_ratio", "freeplay"] = Field("speed")
-    max_points: PositiveInt = Field(400, description="points per branch at most")
+    max_points: PositiveInt = Field(400, description="points at most in each direction of continuation from a branch's seed (a branch traced both ways has up to twice this)")
     amplitude_max: PositiveFloat = Field(20.0, description="stop a branch at theta_peak/delta above this")
     method: Literal["harmonic_balance", "describing_function", "both"] = Field("both")
     speed: Optional[PositiveFloat] = Field(

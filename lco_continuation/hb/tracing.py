@@ -242,52 +242,64 @@ class _Tracer:
             self._flows[key] = _flow(self.model, U, hinge)
         return self._flows[key]
 
+    def exact_point(self, hb, u, p):
+        """The exact orbit's monitor values at the balance point (u, p) (the keys
+        ``_ORBIT_KEYS``; the balance's state and period where no orbit is found), seeded
+        from the history ``self._orbits``, and the point's history record (None if no
+        orbit was found)."""
+        N = self.model.n_states
+        out = {}
+        x0, T = hb.state0(u, p), 2 * np.pi / hb.omega(u)
+        out["exact_speed"], out["exact_value"] = hb.speed_at(p), hb.parameter_value(p)
+        orb, record = None, None
+        if self.opts.floquet:
+            try:
+                prev, expect, p_prev = self._predicted_sequence(hb, u, p)
+                # the balance's seed is tried too unless the neighbour's orbit was
+                # not within 1 % of its balance either (the balance is rough there)
+                rough = expect is not None and expect[2]
+                steep = expect is not None and expect[3]
+                orb = exact_orbit(hb, u, p, tol=self.opts.shoot_tol, flow=lambda: self.flow(hb, p),
+                                  previous=prev,
+                                  expected_peak=None if expect is None else expect[:2] + expect[4:5],
+                                  previous_parameter=p_prev, check_balance=not rough, near_fold=steep)
+            except (ValueError, np.linalg.LinAlgError, RuntimeError):
+                orb = None
+        if orb is not None and orb.converged:
+            if orb.sequence is not None:
+                y = np.array([hb.theta1(u) / self.delta, float(p)])
+                record = (y, orb.theta_peak, hb.theta_peak(u), orb.sequence,
+                          orb.parameter_value is not None, balance_sequence(hb, u, p))
+            x0, T = orb.state0, orb.period
+            if orb.parameter_value is not None:
+                pf = orb.parameter_value / hb.parameter_scale
+                out["exact_speed"], out["exact_value"] = hb.speed_at(pf), orb.parameter_value
+            hm = orb.half_multipliers
+            out.update(max_modulus=orb.max_modulus, exact_theta_peak=orb.theta_peak,
+                       shot=1.0, multipliers=np.sort_complex(orb.multipliers[1:]),
+                       switching=float(orb.method.startswith("switching")),
+                       half_multipliers=np.full(N, np.nan + 0j) if hm is None else np.sort_complex(hm))
+        else:
+            out.update(max_modulus=np.nan, exact_theta_peak=np.nan, shot=0.0,
+                       multipliers=np.full(N - 1, np.nan + 0j), switching=0.0,
+                       half_multipliers=np.full(N, np.nan + 0j))
+        out["state0"], out["period"] = x0, T
+        return out, record
+
     def monitor(self, hb):
         """Monitor values per point: the harmonic balance's (cheap) at once, the exact
-        orbit's (``exact_orbit``) on first access (:class:`_LazyMonitor`), so that the
+        orbit's (``exact_point``) on first access (:class:`_LazyMonitor`), so that the
         bisection of an event that reads only harmonic-balance values (grazing, fold,
-        branch point) computes no orbit at its trial points."""
-        N = self.model.n_states
+        branch point) computes no orbit at its trial points. Each orbit found joins the
+        history that seeds the next (the last six) and is kept by (u, p) for
+        :func:`_fill_orbits`."""
+        self._records, self._orbits = {}, []
 
         def orbit(u, p):
-            out = {}
-            x0, T = hb.state0(u, p), 2 * np.pi / hb.omega(u)
-            out["exact_speed"], out["exact_value"] = hb.speed_at(p), hb.parameter_value(p)
-            orb = None
-            if self.opts.floquet:
-                try:
-                    prev, expect, p_prev = self._predicted_sequence(hb, u, p)
-                    # the balance's seed is tried too unless the neighbour's orbit was
-                    # not within 1 % of its balance either (the balance is rough there)
-                    rough = expect is not None and expect[2]
-                    steep = expect is not None and expect[3]
-                    orb = exact_orbit(hb, u, p, tol=self.opts.shoot_tol, flow=lambda: self.flow(hb, p),
-                                      previous=prev,
-                                      expected_peak=None if expect is None else expect[:2] + expect[4:5],
-                                      previous_parameter=p_prev, check_balance=not rough, near_fold=steep)
-                except (ValueError, np.linalg.LinAlgError, RuntimeError):
-                    orb = None
-            if orb is not None and orb.converged:
-                if orb.sequence is not None:
-                    hist = getattr(self, "_orbits", [])
-                    y = np.array([hb.theta1(u) / self.delta, float(p)])
-                    self._orbits = (hist + [(y, orb.theta_peak, hb.theta_peak(u), orb.sequence,
-                                             orb.parameter_value is not None,
-                                             balance_sequence(hb, u, p))])[-6:]
-                x0, T = orb.state0, orb.period
-                if orb.parameter_value is not None:
-                    pf = orb.parameter_value / hb.parameter_scale
-                    out["exact_speed"], out["exact_value"] = hb.speed_at(pf), orb.parameter_value
-                hm = orb.half_multipliers
-                out.update(max_modulus=orb.max_modulus, exact_theta_peak=orb.theta_peak,
-                           shot=1.0, multipliers=np.sort_complex(orb.multipliers[1:]),
-                           switching=float(orb.method.startswith("switching")),
-                           half_multipliers=np.full(N, np.nan + 0j) if hm is None else np.sort_complex(hm))
-            else:
-                out.update(max_modulus=np.nan, exact_theta_peak=np.nan, shot=0.0,
-                           multipliers=np.full(N - 1, np.nan + 0j), switching=0.0,
-                           half_multipliers=np.full(N, np.nan + 0j))
-            out["state0"], out["period"] = x0, T
+            out, record = self.exact_point(hb, u, p)
+            if record is not None:
+                self._orbits = (getattr(self, "_orbits", []) + [record])[-6:]
+                self._records[(np.asarray(u, float).tobytes(), float(p))] = record
             return out
 
         def mon(u, p):
@@ -456,6 +468,7 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
     mon = {k: np.asarray(v)[keep] for k, v in br.monitor.items()}
     n = keep.size
     if tr.opts.floquet:
+        _fill_orbits(tr, hb, br, keep, mon)
         shot = mon["shot"] > 0.5
         mm = np.where(shot, mon["max_modulus"], np.nan)
         stable = np.array([bool(m < 1.0) if s else None for s, m in zip(shot, mm)], dtype=object)
@@ -503,6 +516,49 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
                      np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"])),
                      np.asarray(mon["theta1"]), stable, mm, np.asarray(mon["state0"]), shot,
                      tuple(sps), tr.delta, br, keep)
+
+
+def _fill_orbits(tr: _Tracer, hb, br, keep, mon, max_gap: int = 8):
+    """A second pass over short holes of the branch (at most ``max_gap`` consecutive
+    points without an exact orbit between points with one): each point of a hole is
+    seeded from the orbits that follow it (which the pass along the branch did not have:
+    next to a fold the orbit continued from behind may not exist at the balance's
+    speed, while the one from ahead does), then from those before it, and accepted if
+    its theta_peak continues the bounding orbits' (within their difference, or 0.5 %,
+    of the linear interpolation between them: the same orbit, not a neighbouring one).
+    ``mon`` (the kept points' monitor arrays) is updated in place."""
+    recs = [tr._records.get((np.asarray(br.u[i], float).tobytes(), float(br.p[i]))) for i in keep]
+    shot = mon["shot"] > 0.5
+    n = len(keep)
+    j = 0
+    while j < n:
+        if shot[j]:
+            j += 1
+            continue
+        a = j - 1
+        b = j
+        while b < n and not shot[b]:
+            b += 1
+        gap = list(range(j, b))
+        j = b
+        if a < 0 or b >= n or len(gap) > max_gap or recs[a] is None or recs[b] is None:
+            continue
+        pa, pb = mon["exact_theta_peak"][a], mon["exact_theta_peak"][b]
+        for g in gap[::-1]:
+            want = pa + (pb - pa) * (g - a) / (b - a)
+            tol = max(abs(pb - pa), 0.005 * abs(want))
+            for side in (range(g + 1, min(g + 4, n)), range(g - 1, max(g - 4, -1), -1)):
+                hist = [recs[k] for k in side if recs[k] is not None]
+                if not hist:
+                    continue
+                tr._orbits = hist[::-1]
+                out, record = tr.exact_point(hb, br.u[keep[g]], br.p[keep[g]])
+                if out["shot"] < 0.5 or abs(out["exact_theta_peak"] - want) > tol:
+                    continue
+                for k in _ORBIT_KEYS:
+                    mon[k][g] = out[k]
+                recs[g] = record
+                break
 
 
 def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions = TraceOptions(),
@@ -638,7 +694,7 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
     from dataclasses import replace
     H0, seed_errs = _seed_harmonics(model, hinge, speeds, fam, ladder, seed_tol)
     record = [{"harmonics": int(h), "seed_error": float(e)} for h, e in seed_errs]
-    lco, best = None, None
+    cands = []
     for H in ladder[ladder.index(H0):]:
         tr = _Tracer(model, hinge, replace(options, harmonics=H), speeds)
         cand = _trace_family(tr, fam, out, speeds)
@@ -649,17 +705,15 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
                        "points": len(cand)})
         log(f"[branches] {cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
             f"exact orbits' over {int(np.sum(cand.shooting_converged))} of {len(cand)} points")
-        lco = cand
+        cands.append((err if np.isfinite(err) else -1.0, cand))
         if not np.isfinite(err) or err <= branch_tol:
             break
-        if best is None or err < best[0]:
-            best = (err, cand)
-    else:
-        # the ladder ended above the tolerance: the branch of the H that came closest
-        if best is not None:
-            lco = best[1]
-    if lco is None:
+    if not cands:
         return None
+    err, lco = cands[-1]
+    if err > branch_tol:
+        # the ladder ended (or a trace failed) above the tolerance: the H that came closest
+        err, lco = min(cands, key=lambda c: c[0])
     object.__setattr__(lco, "harmonic_convergence", tuple(record))
     return lco
 
