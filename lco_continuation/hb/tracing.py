@@ -28,7 +28,12 @@ class TraceOptions:
     point), ``amplitude_max`` (theta_peak / delta at which a branch ends), ``max_points``
     per branch, the continuation step bounds (scaled units: amplitudes in delta, the
     parameter in tenths of its range), ``shoot_tol`` (relative return error),
-    ``event_tol`` (special points located to this fraction of a step)."""
+    ``event_tol`` (special points located to this fraction of a step),
+    ``invalid_speeds``: speed windows (m/s) where the model is not valid, e.g. where its
+    linear part is unstable only through the rational approximation's extrapolation
+    beyond the tabulated reduced frequencies (the flutter stage's
+    ``unstable_windows_with_extrapolation`` less ``unstable_windows``): a branch in speed
+    ends on entering one, with that reason, and no seed is taken inside one."""
 
     harmonics: Optional[int] = 9
     method: str = "exact"
@@ -41,6 +46,14 @@ class TraceOptions:
     shoot_tol: float = 1e-10
     seeds_per_family: int = 8
     event_tol: float = 3e-3
+    invalid_speeds: Tuple[Tuple[float, float], ...] = ()
+
+    def invalid_window(self, speed: float):
+        """The window of ``invalid_speeds`` that holds ``speed`` (None if none)."""
+        for lo, hi in self.invalid_speeds:
+            if lo <= speed <= hi:
+                return (float(lo), float(hi))
+        return None
 
 
 @dataclass(frozen=True, eq=False)
@@ -371,6 +384,12 @@ class _Tracer:
                 # orbit (the balance is not smooth there): end rather than creep on
                 return ("grazing: theta_peak within 1e-4 of the gap edge, the branch turning "
                         f"vertical at speed {v.monitor['speed']:.6g} m/s", True)
+            win = self.opts.invalid_window(v.monitor["speed"]) if self.parameter == SPEED else None
+            if win is not None:
+                return (f"entered the speed window {win[0]:.6g}-{win[1]:.6g} m/s where the linear model "
+                        "is unstable only through the rational approximation's extrapolation beyond "
+                        f"the tabulated k (at speed {v.monitor['speed']:.6g} m/s): the model is not "
+                        "valid there", False)
             k = self.reduced_frequency(v.monitor["omega"], v.monitor["speed"])
             if self.k_max is not None and k > self.k_max * (1 + 1e-9):
                 return (f"left the tabulated aerodynamics: reduced frequency k = {k:.3g} > "
@@ -463,6 +482,9 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
         # and an end point beyond the tabulated reduced frequencies (the stop rule's)
         k = br.monitor["omega"] * tr.model.b_ref / np.maximum(br.monitor["speed"], 1e-300)
         reach &= k <= tr.k_max * (1 + 1e-9)
+    if tr.parameter == SPEED and tr.opts.invalid_speeds:
+        # and one inside a speed window where the model is not valid (the stop rule's)
+        reach &= np.array([tr.opts.invalid_window(U) is None for U in br.monitor["speed"]])
     idx = np.flatnonzero(reach)
     keep = np.arange(idx[0], idx[-1] + 1) if idx.size else np.arange(len(br))
     mon = {k: np.asarray(v)[keep] for k, v in br.monitor.items()}
@@ -592,6 +614,9 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
         if lco is not None:
             log(f"branch {lco.id} ({lco.family}, H = {lco.harmonics}): {len(lco)} points, {lco.status}")
             out.append(lco)
+        elif all(options.invalid_window(U) is not None for U in fam.speed):
+            log(f"[branches] DF {fam.id} ({fam.mode}) lies wholly in the speed windows where the model "
+                f"is not valid ({list(options.invalid_speeds)}): no branch")
     return out, df
 
 
@@ -604,6 +629,8 @@ def _trace_family(tr: "_Tracer", fam, out, speeds) -> Optional[LCOBranch]:
     uscale = 0.1 * float(np.ptp(speeds)) or 1.0
     for j in picks:
         A, U, w = fam.amplitude[j], fam.speed[j], fam.omega[j]
+        if tr.opts.invalid_window(U) is not None:
+            continue
         if any(_on_branch(b, U, A, fam.frequency_hz[j], speed_scale=uscale) for b in out):
             return None
         # hold the speed where the family is steep in amplitude (scaled: amplitude in
@@ -618,8 +645,8 @@ def _trace_family(tr: "_Tracer", fam, out, speeds) -> Optional[LCOBranch]:
             continue
         hb, u, p = seed
         if not (speeds[0] <= hb.speed_at(p) <= speeds[-1]) or \
-                abs(hb.omega(u) - w) > 0.1 * w:
-            continue                     # not the family's orbit (another branch)
+                abs(hb.omega(u) - w) > 0.1 * w or tr.opts.invalid_window(hb.speed_at(p)) is not None:
+            continue                     # not the family's orbit (another branch), or not valid
         if any(_on_branch(b, hb.speed_at(p), hb.theta1(u), hb.omega(u) / 2 / np.pi, speed_scale=uscale)
                for b in out):
             return None
@@ -650,17 +677,20 @@ def hb_error(lco: LCOBranch) -> float:
     return float(np.max(np.abs(lco.hb_theta_peak[ok] - lco.theta_peak[ok]) / lco.theta_peak[ok]))
 
 
-def _seed_harmonics(model, hinge, speeds, fam, ladder, tol):
+def _seed_harmonics(model, hinge, speeds, fam, ladder, tol, invalid_speeds=()):
     """The first H of ``ladder`` whose balance is within ``tol`` of the exact orbit in
     theta_peak at three seeds of the family (a quarter, half and three quarters along
     it), and the largest error met at each H tried: ``(H, [(H, error)])`` (the last H
     tried if none is)."""
     from .floquet import exact_orbit
     n = len(fam)
-    picks = sorted({n // 4, n // 2, (3 * n) // 4})
+    opts0 = TraceOptions(invalid_speeds=tuple(invalid_speeds))
+    valid = [j for j in range(n) if opts0.invalid_window(fam.speed[j]) is None]
+    m = len(valid)
+    picks = sorted({valid[m // 4], valid[m // 2], valid[(3 * m) // 4]}) if m else []
     errs = []
     for H in ladder:
-        tr = _Tracer(model, hinge, TraceOptions(harmonics=H), speeds)
+        tr = _Tracer(model, hinge, TraceOptions(harmonics=H, invalid_speeds=tuple(invalid_speeds)), speeds)
         worst = None
         for j in picks:
             A, U, w = fam.amplitude[j], fam.speed[j], fam.omega[j]
@@ -668,8 +698,9 @@ def _seed_harmonics(model, hinge, speeds, fam, ladder, tol):
             if seed is None:
                 continue
             hb, u, p = seed
-            if abs(hb.omega(u) - w) > 0.1 * w or not (speeds[0] <= hb.speed_at(p) <= speeds[-1]):
-                continue                     # not the family's orbit (as in _trace_family)
+            if abs(hb.omega(u) - w) > 0.1 * w or not (speeds[0] <= hb.speed_at(p) <= speeds[-1]) or \
+                    opts0.invalid_window(hb.speed_at(p)) is not None:
+                continue                     # not the family's orbit, or not valid (as in _trace_family)
             try:
                 orb = exact_orbit(hb, u, p)
             except (ValueError, np.linalg.LinAlgError, RuntimeError):
@@ -692,7 +723,7 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
     harmonic of the LCO, theta carries a ripple that the balance needs about n
     harmonics to represent.)"""
     from dataclasses import replace
-    H0, seed_errs = _seed_harmonics(model, hinge, speeds, fam, ladder, seed_tol)
+    H0, seed_errs = _seed_harmonics(model, hinge, speeds, fam, ladder, seed_tol, options.invalid_speeds)
     record = [{"harmonics": int(h), "seed_error": float(e)} for h, e in seed_errs]
     cands = []
     for H in ladder[ladder.index(H0):]:

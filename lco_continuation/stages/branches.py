@@ -62,16 +62,20 @@ def _memo_crossings():
 
 def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log, artefact=()):
     """The lowest LCO speed three ways: IPOPT on the HB equations (seeded at each
-    branch's slowest point), the folds located by continuation, Tang's rule. A failed
-    optimisation that ended inside one of the ``artefact`` speed windows (where the
-    linear model is unstable only through the RFA's extrapolation) says so."""
+    branch's slowest point), the folds located by continuation, Tang's rule. The
+    optimisation is bounded to the branch's side of the ``artefact`` speed windows (where
+    the linear model is unstable only through the RFA's extrapolation; the branches end
+    at their edges)."""
     from ..hb.optimize import lowest_lco_speed_on_branch
     from ..nonlinear.describing import tang_rule
     per = []
     for b in lcos:
         if b.parameter != "speed":
             continue
-        r = lowest_lco_speed_on_branch(model, hinge, b, (speeds[0], speeds[-1]), amplitude_max)
+        # not into a window where the model is not valid (the branch ended at its edge)
+        lo = max([speeds[0]] + [w[1] for w in artefact if w[1] <= b.speed.min() * (1 + 1e-9)])
+        hi = min([speeds[-1]] + [w[0] for w in artefact if w[0] >= b.speed.max() * (1 - 1e-9)])
+        r = lowest_lco_speed_on_branch(model, hinge, b, (lo, hi), amplitude_max)
         d = {"branch": b.id}
         d.update(r.summary())
         # the same speed from the continuation: the branch's lowest fold and lowest point
@@ -79,13 +83,10 @@ def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log,
         d["continuation_fold"] = min(bf) if bf else None
         d["continuation_lowest_point"] = float(np.min(b.speed))
         # against the fold where IPOPT ends on one (no bound active), else the lowest point
+        # (none at the speed bound: the branch ended at a window where the model is not valid)
         ref = d["continuation_fold"] if d["active_bound"] is None and bf else d["continuation_lowest_point"]
-        d["relative_difference"] = (d["speed"] / ref - 1.0) if d["success"] else None
-        win = [w for w in artefact if w[0] <= d["speed"] <= w[1]]
-        if not d["success"] and win:
-            d["status"] += (f"; it ended at {d['speed']:.6g} m/s, inside the speed window {win[0]} where "
-                            "the linear model is unstable only through the RFA's extrapolation beyond "
-                            "the tabulated k: the optimisation followed that artefact")
+        d["relative_difference"] = (d["speed"] / ref - 1.0) if d["success"] and \
+            d["active_bound"] != "speed_range" else None
         per.append(d)
     ok = [d for d in per if d["success"]]
     best = min(ok, key=lambda d: d["speed"]) if ok else None
@@ -150,8 +151,14 @@ def run(ctx) -> list:
     t_df = time.perf_counter() - t0
     # H None: by convergence, per family, against the exact orbit (hb.tracing.trace_branches)
     H = cfg.harmonics if cfg.harmonics else (None if cfg.floquet else DEFAULT_HARMONICS)
+    # speed windows where the linear model is unstable only through the rational
+    # approximation's extrapolation (flutter stage): the model is not valid there, a
+    # branch ends at their edge
+    fl = ctx.results.get("flutter") or {}
+    real = fl.get("unstable_windows") or []
+    artefact = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
     opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
-                        floquet=cfg.floquet)
+                        floquet=cfg.floquet, invalid_speeds=tuple(tuple(w) for w in artefact))
     sections = []
     lcos = []
     speed_branches = []
@@ -176,23 +183,15 @@ def run(ctx) -> list:
     if cfg.method in ("describing_function", "both") and cfg.parameter == "speed":
         sections += _df_sections(df, len(sections) + 1)
     t1 = time.perf_counter()
-    # a fold inside a speed window where the linear model is unstable only through the
-    # rational approximation's extrapolation (flutter stage) is that artefact's, not the hinge's
-    fl = ctx.results.get("flutter") or {}
-    real = fl.get("unstable_windows") or []
-    artefact = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
     lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
                            ctx.log, artefact)
-    low = lowest.get("continuation_lowest_point")
-    opt = (lowest.get("optimisation") or {}).get("speed")
-    inside = [(name, v) for name, v in (("the continuation's lowest point", low), ("the optimisation's", opt))
-              if v is not None and any(lo <= v <= hi for lo, hi in artefact)]
-    if inside:
+    ended = [b.id for b in speed_branches if "entered the speed window" in b.status]
+    if ended:
         lowest["artefact_warning"] = (
-            f"{' and '.join(f'{name}, {v:.6g} m/s,' for name, v in inside)} "
-            f"{'lie' if len(inside) > 1 else 'lies'} where the linear model is unstable "
-            f"only through the RFA's extrapolation beyond the tabulated k ({artefact}): orbits there "
-            "are driven by that artefact (tabulate higher k, or rfa.dissipative)")
+            f"branch(es) {ended} end where they enter a speed window where the linear model is "
+            f"unstable only through the RFA's extrapolation beyond the tabulated k ({artefact}): "
+            "their LCOs may continue below that window's edge, where this model cannot tell "
+            "(tabulate higher k, or rfa.dissipative); the lowest LCO speed is not determined there")
         ctx.log(f"[branches] warning: {lowest['artefact_warning']}")
     t_low = time.perf_counter() - t1
     npts = int(sum(len(b) for b in lcos))

@@ -321,3 +321,31 @@ def test_continuation_in_hinge_stiffness_and_ratio(traced):
             xT = _integrate(exported, h, b.speed[i], b.state0[i], b.period[i], max_step=b.period[i] / 2000)
             assert np.linalg.norm(xT - b.state0[i]) <= 1e-6 * np.linalg.norm(b.state0[i]), (par, i)
         assert met >= 1, par
+
+
+def test_a_branch_ends_at_a_speed_window_where_the_model_is_not_valid(traced):
+    """TraceOptions.invalid_speeds (the branches stage passes the speed windows where the
+    linear model is unstable only through the RFA's extrapolation): a branch that
+    reaches such a window ends there with that reason, no point lies inside it, and
+    outside it the branch is the one traced without the window (same theta_peak at the
+    same speeds)."""
+    model, _, hinge, brs, df = traced
+    b = max(brs, key=len)
+    lo, hi = np.percentile(b.speed, [40, 60])
+    brw, _ = trace_branches(model, hinge, SPEEDS,
+                            TraceOptions(harmonics=DEFAULT_HARMONICS, invalid_speeds=((lo, hi),)), df=df)
+    assert all(not np.any((x.speed >= lo) & (x.speed <= hi)) for x in brw)
+    ended = [x for x in brw if "entered the speed window" in x.status]
+    assert ended
+    # outside the window the same balance: its theta_peak at the piece's speeds on some
+    # monotone piece of the same family's branch traced without the window (linear
+    # interpolation between its points: 0.5 %)
+    checked = 0
+    for x in ended:
+        (b0,) = [y for y in brs if y.family == x.family]
+        for U, pk in zip(x.speed[1:-1:5], x.hb_theta_peak[1:-1:5]):
+            vals = _at(b0.speed, b0.hb_theta_peak, U)
+            if vals:
+                assert min(abs(pk - v) / pk for v in vals) < 5e-3, U
+                checked += 1
+    assert checked >= 3

@@ -88,9 +88,9 @@ def test_reference_wing_branches_stage(wing_run):
     """Issue 5 acceptance 3 as the branches stage runs it (H by convergence, the case's
     default): every harmonic-balance branch of the reference wing has its balance's
     theta_peak within 1 % of the exact orbits' (hb_theta_peak_error), with the H tried
-    recorded. The lowest LCO speed: where the continuation's lowest point lies in a speed
-    window where the linear model is unstable only through the RFA's extrapolation, the
-    summary warns, and an optimisation that failed inside such a window says so."""
+    recorded. Branches end where they enter a speed window where the linear model is
+    unstable only through the RFA's extrapolation (10-57.5 m/s here: LCO 1), no point lies
+    inside one, and the lowest-speed summary warns."""
     import json
     _, out, res = wing_run
     hb = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
@@ -101,16 +101,20 @@ def test_reference_wing_branches_stage(wing_run):
                 if r["harmonics"] == b["harmonics"] and "branch_error" in r] == [b["hb_theta_peak_error"]]
     low = json.loads((out / "branches_summary.json").read_text())["lowest_lco_speed"]
     artefact = _artefact_windows(res)
-    speeds = [low["continuation_lowest_point"], (low["optimisation"] or {}).get("speed")]
-    inside = any(lo <= v <= hi for v in speeds if v is not None for lo, hi in artefact)
-    assert ("artefact_warning" in low) == inside
-    for d in low["per_branch"]:
-        if not d["success"] and any(lo <= d["speed"] <= hi for lo, hi in artefact):
-            assert "only through the RFA's extrapolation" in d["status"]
+    assert artefact
+    ended = [b for b in hb if "entered the speed window" in b["status"]]
+    assert ended and ("artefact_warning" in low)
+    for b in hb:
+        for p in b["points"]:
+            assert not any(lo <= p["speed"] <= hi for lo, hi in artefact), (b["family"], p["speed"])
     # IPOPT (min U subject to the balance) and the continuation agree on each branch's
     # lowest speed: a located fold (two algorithms on the same equations: 1e-7), or the
     # amplitude bound on the flutter-mode branch (the continuation's last point there: 1e-3)
     ok = [d for d in low["per_branch"] if d["success"]]
     assert len(ok) == len(low["per_branch"]) >= 4
     for d in ok:
+        if d["active_bound"] == "speed_range":
+            # bounded out of the window where the model is not valid: at its edge
+            assert any(d["speed"] == pytest.approx(hi, rel=1e-9) for lo, hi in artefact), d
+            continue
         assert abs(d["relative_difference"]) <= (1e-7 if d["active_bound"] is None else 1e-3), d
