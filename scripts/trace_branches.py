@@ -71,10 +71,20 @@ def main(argv=None):
         hinge = hinge.with_parameters(**changes)
     speeds = case.flight.speeds.values() if a.speeds is None else \
         np.arange(a.speeds[0], a.speeds[1] + 1e-9 * abs(a.speeds[2]), a.speeds[2])
+    # as the branches stage: branches end at the speed windows where the linear model is
+    # unstable only through the RFA's extrapolation (DIR/results.json's flutter section,
+    # at the case's hinge stiffness)
+    invalid = ()
+    if (out / "results.json").exists():
+        fl = json.loads((out / "results.json").read_text()).get("flutter") or {}
+        real = fl.get("unstable_windows") or []
+        invalid = tuple(tuple(w) for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real)
+        if invalid:
+            print(f"branches end at the RFA-extrapolation windows {list(invalid)} m/s (flutter stage)")
     opts = TraceOptions(harmonics=a.harmonics or DEFAULT_HARMONICS, method=a.method,
                         floquet=not a.no_floquet,
                         amplitude_max=a.amplitude_max or case.branches.amplitude_max,
-                        max_points=a.max_points or case.branches.max_points)
+                        max_points=a.max_points or case.branches.max_points, invalid_speeds=invalid)
     brs, df = trace_branches(model, hinge, speeds, opts, log=print)
     if a.parameter != "speed":
         rng = a.range or {"freeplay": (0.1 * case.hinge.freeplay_deg, 2 * case.hinge.freeplay_deg),
