@@ -542,10 +542,11 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
 
 def _fill_orbits(tr: _Tracer, hb, br, keep, mon, max_gap: int = 8):
     """A second pass over short holes of the branch (at most ``max_gap`` consecutive
-    points without an exact orbit between points with one): each point of a hole is
-    seeded from the orbits that follow it (which the pass along the branch did not have:
-    next to a fold the orbit continued from behind may not exist at the balance's
-    speed, while the one from ahead does), then from those before it, and accepted if
+    points without an exact orbit between points with one): each point of a hole, from
+    its end back, is seeded from the nearest orbits before it (the pass along the branch
+    had a longer history, which can mislead next to a fold), then from those after it
+    (which that pass did not have: next to a fold the orbit continued from behind may
+    not exist at the balance's speed, while the one from ahead does), and accepted if
     its theta_peak continues the bounding orbits' (within their difference, or 0.5 %,
     of the linear interpolation between them: the same orbit, not a neighbouring one).
     ``mon`` (the kept points' monitor arrays) is updated in place."""
@@ -569,7 +570,7 @@ def _fill_orbits(tr: _Tracer, hb, br, keep, mon, max_gap: int = 8):
         for g in gap[::-1]:
             want = pa + (pb - pa) * (g - a) / (b - a)
             tol = max(abs(pb - pa), 0.005 * abs(want))
-            for side in (range(g + 1, min(g + 4, n)), range(g - 1, max(g - 4, -1), -1)):
+            for side in (range(g - 1, max(g - 4, -1), -1), range(g + 1, min(g + 4, n))):
                 hist = [recs[k] for k in side if recs[k] is not None]
                 if not hist:
                     continue
