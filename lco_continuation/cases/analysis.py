@@ -75,7 +75,7 @@ class RFA(Section):
     optimize_lags: bool = Field(True, description="optimize the lag roots with IPOPT")
     optimize_iterations: PositiveInt = Field(1500, description="IPOPT iterations at most when optimizing the lag roots")
     balance_rounds: int = Field(2, ge=0, le=20, description="minimum-state: Lawson reweighting rounds over k towards the minimax fit (0: plain least squares)")
-    dissipative: bool = Field(False, description="minimum-state: keep the symmetric part of P2 negative semidefinite, so that far above the tabulated k (low speeds, high modes) the fit damps every motion (larger fit error; not with exact_k)")
+    dissipative: bool = Field(False, description="minimum-state: keep the symmetric part of P2 negative semidefinite, so that far above the tabulated k and the lag roots (low speeds, high modes) the fit's damping term is dissipative (larger fit error; not with exact_k; the lag terms are not bounded: check flutter.unstable_windows_with_extrapolation)")
     exact_k: Optional[NonNegativeFloat] = Field(None, description="a second reduced frequency fitted exactly")
     weights: Optional[List[PositiveFloat]] = Field(
         None, description="least-squares weight of each tabulated reduced frequency (one per aero.reduced_frequencies entry; default 1)")

@@ -734,7 +734,7 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
             break
         err = hb_error(cand)
         record.append({"harmonics": int(H), "branch_error": err if np.isfinite(err) else None,
-                       "points": len(cand)})
+                       "points": len(cand), "exact_orbits": int(np.sum(cand.shooting_converged))})
         log(f"[branches] {cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
             f"exact orbits' over {int(np.sum(cand.shooting_converged))} of {len(cand)} points")
         cands.append((err if np.isfinite(err) else -1.0, cand))

@@ -249,9 +249,14 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     matrix reduced to its leading rank-one part (SVD).
 
     ``dissipative`` keeps the symmetric part of P2 negative semidefinite, so that far
-    above the tabulated reduced frequencies (Q~ ~ -k^2 P1 + ik P2) the approximation
-    damps every motion as the aerodynamics does; without it a fit can leave high modes
-    slightly unstable at low speeds, where their k is far outside the table. With IPOPT
+    above the tabulated reduced frequencies *and the lag roots* (Q~ ~ -k^2 P1 + ik P2 +
+    D E) the approximation's damping term is dissipative as the aerodynamics is; without
+    it a fit can leave high modes slightly unstable at low speeds, where their k is far
+    outside the table. It bounds neither the lag terms at k near the roots (roots may
+    reach 10 k_max) nor a skew part of P1, so it is no proof of a dissipative fit at
+    every k: check the flutter stage's unstable_windows_with_extrapolation (reference
+    wing, session 3: 12 dissipative lags removed the windows, a table extended to
+    k = 3 did not). With IPOPT
     P2 is parameterized accordingly; without, the fitted P2 is projected
     (:func:`~lco_continuation.rfa.optimize.dissipative_projection`) and P1, D, E are
     refitted with it. Not combined with ``exact_k`` (which fixes P2).
