@@ -47,12 +47,13 @@ def branch_label(b) -> str:
 
 
 def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
-                   flutter_speed=None, log_amplitude=None):
+                   flutter_speed=None, log_amplitude=None, invalid_speeds=()):
     """theta_peak / delta (``quantity="amplitude"``) or frequency (``"frequency"``)
     against speed for the LCOBranch list ``branches`` and the describing-function
     result ``df`` (dotted); ``flutter_speed`` (m/s) of the linear model with the full
-    hinge stiffness is marked if given; ``log_amplitude`` forces the amplitude axis
-    (default: logarithmic when the amplitudes span more than a factor 5)."""
+    hinge stiffness is marked if given, ``invalid_speeds`` (windows where the model is
+    not valid, TraceOptions.invalid_speeds) shaded; ``log_amplitude`` forces the
+    amplitude axis (default: logarithmic when the amplitudes span more than a factor 5)."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
     if ax is None:
@@ -64,9 +65,9 @@ def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
     for k, b in enumerate(branches):
         c = colors[k % len(colors)]
         x = _xvals(b)
-        # the harmonic-balance peak (a smooth curve; the exact orbit's, where found, differs
-        # by the truncation error, < 1 % at the default H, and is in results.json)
-        y = b.hb_theta_peak / b.freeplay if quantity == "amplitude" else b.frequency_hz
+        # the exact orbit's peak and frequency where found, else the balance's (as
+        # results.json; at the default H they differ by < 1 %)
+        y = b.theta_peak / b.freeplay if quantity == "amplitude" else b.frequency_hz
         if quantity == "amplitude":
             amp_all.append(y[np.isfinite(y)])
         for i0, i1, st in _segments(list(b.stable)):
@@ -98,6 +99,12 @@ def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
         ax.axvline(flutter_speed, color="0.5", ls=(0, (6, 2, 1, 2)), lw=1.0)
         handles.append(Line2D([], [], color="0.5", ls=(0, (6, 2, 1, 2)), lw=1.0,
                               label=f"linear flutter, full stiffness ({flutter_speed:.4g} m/s)"))
+    if invalid_speeds and is_speed:
+        from matplotlib.patches import Patch
+        for lo, hi in invalid_speeds:
+            ax.axvspan(lo, hi, color="0.85", alpha=0.6, lw=0, zorder=0)
+        handles.append(Patch(color="0.85", alpha=0.6, label="model not valid (linear model unstable only "
+                                                          "through the RFA's extrapolation)"))
     if quantity == "amplitude":
         ax.axhline(1.0, color="0.6", lw=0.8)
         handles.append(Line2D([], [], color="0.6", lw=0.8, label="gap edge (theta = delta)"))

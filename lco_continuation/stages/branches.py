@@ -227,18 +227,18 @@ def run(ctx) -> list:
     flutter_speed = (ctx.results.get("flutter") or {}).get("speed")
     _plots(ctx, lcos, df if cfg.parameter == "speed" and cfg.method != "harmonic_balance" else None, case,
            flutter_speed if cfg.parameter == "speed" else None,
-           ", ".join(str(h) for h in Hs) if Hs else str(H))
+           ", ".join(str(h) for h in Hs) if Hs else str(H), artefact)
     return sections
 
 
-def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS)):
+def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS), invalid_speeds=()):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from ..plotting.branches import plot_amplitude
     for name, q in (("branches_amplitude.png", "amplitude"), ("branches_frequency.png", "frequency")):
         fig, ax = plt.subplots(figsize=(12.5, 6))
-        plot_amplitude(lcos, df, ax=ax, quantity=q, flutter_speed=flutter_speed,
+        plot_amplitude(lcos, df, ax=ax, quantity=q, flutter_speed=flutter_speed, invalid_speeds=invalid_speeds,
                        title=f"{case.name}: LCO {'amplitude' if q == 'amplitude' else 'frequency'} "
                              f"(harmonic balance, H = {harmonics})")
         fig.tight_layout()
