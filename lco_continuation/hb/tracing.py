@@ -111,7 +111,10 @@ class LCOBranch:
                   "period": float(self.period[i]), "theta_peak": float(self.theta_peak[i]),
                   "theta1": float(self.theta1[i]),
                   "stable": None if st is None else bool(st),
-                  "max_floquet_modulus": None if not np.isfinite(mm) else float(mm)}
+                  "max_floquet_modulus": None if not np.isfinite(mm) else float(mm),
+                  # the point's speed, period, theta_peak and state0 are an exact periodic
+                  # orbit's (else the harmonic balance's, and stability is not determined)
+                  "exact_orbit": bool(self.shooting_converged[i])}
             if self.state0 is not None:
                 pt["state0"] = [float(v) for v in self.state0[i]]
             if self.parameter != SPEED:

@@ -107,6 +107,26 @@ def test_reference_wing_branches_stage(wing_run):
     for b in hb:
         for p in b["points"]:
             assert not any(lo <= p["speed"] <= hi for lo, hi in artefact), (b["family"], p["speed"])
+    # issue 5 acceptance 1 on the stage's own output: the points flagged exact_orbit are
+    # periodic orbits of the exported model.npz (DOP853 rtol 1e-10, events at the
+    # switches: back to state0 within 1e-6 after one period); stability is reported
+    # exactly where they are; nearly every point has one
+    import numpy as np
+    from lco_continuation.model import AeroelasticModel, piecewise_system
+    from lco_continuation.simulate import integrate_events
+    wing = wing_run[0]
+    model = AeroelasticModel.from_npz(out / "model.npz")
+    hinge = wing.hinge_law()
+    pts = [p for b in hb for p in b["points"]]
+    assert all((p["stable"] is not None) == p["exact_orbit"] for p in pts)
+    assert sum(p["exact_orbit"] for p in pts) >= 0.98 * len(pts)
+    for b in hb:
+        ex = [p for p in b["points"] if p["exact_orbit"]]
+        for p in (ex[len(ex) // 3], ex[(2 * len(ex)) // 3]):
+            x0, T = np.array(p["state0"]), p["period"]
+            xT = integrate_events(piecewise_system(model, p["speed"], hinge), x0, T, method="DOP853",
+                                  rtol=1e-10, max_step=T / 4000).x_end
+            assert np.linalg.norm(xT - x0) <= 1e-6 * np.linalg.norm(x0), (b["family"], p["speed"])
     # IPOPT (min U subject to the balance) and the continuation agree on each branch's
     # lowest speed: a located fold (two algorithms on the same equations: 1e-7), or the
     # amplitude bound on the flutter-mode branch (the continuation's last point there: 1e-3)
