@@ -117,6 +117,9 @@ def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log,
     }
     if best is not None:
         msg = f"[branches] lowest LCO speed: IPOPT {best['speed']:.6g} m/s"
+        if best["active_bound"] == "speed_range":
+            msg += (f" (branch {best['branch']} at the bound of the speeds where the model is "
+                    "valid: its LCOs continue below it)")
         if fold is not None:
             msg += f", fold {fold[0]:.6g} m/s"
         if tang is not None:
