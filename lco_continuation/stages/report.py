@@ -74,12 +74,15 @@ def _section_body(name, sec) -> str:
         for b in sec:
             pts = b.get("points", [])
             sp = b.get("speed_range") or ([min(p["speed"] for p in pts), max(p["speed"] for p in pts)] if pts else [])
+            err = b.get("hb_theta_peak_error")
             rows.append([b.get("id"), b.get("family"), b.get("method"), b.get("harmonics"),
-                         len(pts), sp, b.get("status"),
+                         len(pts), sum(1 for p in pts if p.get("exact_orbit")), sp,
+                         None if err is None else f"{100 * err:.2f} %", b.get("status"),
                          ", ".join(f"{s.get('type')} @ {s.get('speed', float('nan')):.4g} m/s"
                                    for s in b.get("special_points", []))])
-        parts.append(_table(rows, ("id", "family", "method", "H", "points", "speed range",
-                                   "status", "special points")) if rows else "<p>No branches.</p>")
+        parts.append(_table(rows, ("id", "family", "method", "H", "points", "exact orbits",
+                                   "speed range", "balance vs exact theta_peak", "status",
+                                   "special points")) if rows else "<p>No branches.</p>")
     elif name == "branches" and isinstance(sec, dict):
         parts.append(_scalars(sec))
     elif name == "simulations" and isinstance(sec, list):
@@ -103,6 +106,28 @@ def _section_body(name, sec) -> str:
     return "\n".join(parts)
 
 
+def _lowest_speed(out_dir: Path) -> str:
+    """The lowest LCO speed three ways (branches_summary.json), with its warning."""
+    try:
+        low = json.loads((out_dir / "branches_summary.json").read_text()).get("lowest_lco_speed")
+    except (OSError, ValueError):
+        return ""
+    if not low:
+        return ""
+    rows = [[d.get("branch"), d.get("speed"), d.get("status"), d.get("active_bound"),
+             d.get("continuation_fold"), d.get("relative_difference")] for d in low.get("per_branch", [])]
+    tang = low.get("tang_rule") or {}
+    out = ["<p>Lowest LCO speed: min U subject to the harmonic balance (IPOPT), per branch, "
+           "against the continuation's fold; Tang's rule "
+           f"{tang.get('speed', float('nan')):.6g} m/s at K_theta = {tang.get('stiffness', float('nan')):.4g} N m/rad</p>",
+           _table(rows, ("branch", "IPOPT speed m/s", "status", "active bound", "continuation fold m/s",
+                         "relative difference (to the fold; at a bound, to the lowest point)"))]
+    for key in ("artefact_warning", "note"):
+        if low.get(key):
+            out.append(f"<p><b>{key.replace('_', ' ')}:</b> {html.escape(str(low[key]))}</p>")
+    return "\n".join(out)
+
+
 def _figures(out_dir: Path, names) -> str:
     return "\n".join(f'<figure><img src="{n}" alt="{n}"><figcaption>{n}</figcaption></figure>'
                      for n in names if (out_dir / n).exists())
@@ -119,6 +144,8 @@ def render(results: dict, case_dump: dict, out_dir: Path) -> str:
     for s in present:
         body.append(f'<h2 id="{s}">{TITLES[s]}</h2>')
         body.append(_section_body(s, results[s]))
+        if s == "branches":
+            body.append(_lowest_speed(out_dir))
         figs = list(FIGURES.get(s, []))
         if s == "simulations" and isinstance(results[s], list):
             figs += sorted(p.name for p in out_dir.glob("sim_*.png"))
