@@ -50,7 +50,7 @@ def main(argv=None):
     from lco_continuation.hb.tracing import TraceOptions, trace_branches, trace_in_parameter
     from lco_continuation.model import AeroelasticModel
     from lco_continuation.plotting.branches import plot_amplitude
-    from lco_continuation.stages.branches import DEFAULT_HARMONICS
+    from lco_continuation.stages.branches import DEFAULT_HARMONICS, invalid_speed_windows
     from lco_continuation.store import RunDirectory
 
     case = load_case(a.case)
@@ -76,9 +76,7 @@ def main(argv=None):
     # at the case's hinge stiffness)
     invalid = ()
     if (out / "results.json").exists():
-        fl = json.loads((out / "results.json").read_text()).get("flutter") or {}
-        real = fl.get("unstable_windows") or []
-        invalid = tuple(tuple(w) for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real)
+        invalid = invalid_speed_windows(json.loads((out / "results.json").read_text()).get("flutter"))
         if invalid:
             print(f"branches end at the RFA-extrapolation windows {list(invalid)} m/s (flutter stage)")
     opts = TraceOptions(harmonics=a.harmonics or DEFAULT_HARMONICS, method=a.method,

@@ -46,6 +46,16 @@ def _df_sections(df, start_id: int):
     return out
 
 
+def invalid_speed_windows(flutter: dict) -> tuple:
+    """The speed windows (m/s) where the linear model is unstable only through the
+    rational approximation's extrapolation beyond the tabulated k: the flutter section's
+    ``unstable_windows_with_extrapolation`` less its ``unstable_windows``. The model is
+    not valid there (TraceOptions.invalid_speeds)."""
+    fl = flutter or {}
+    real = fl.get("unstable_windows") or []
+    return tuple(tuple(w) for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real)
+
+
 def _memo_crossings():
     """flutter_crossings with a cache by (stiffness, speeds, tol): the describing
     function and Tang's rule ask for the same stiffnesses."""
@@ -157,11 +167,9 @@ def run(ctx) -> list:
     # speed windows where the linear model is unstable only through the rational
     # approximation's extrapolation (flutter stage): the model is not valid there, a
     # branch ends at their edge
-    fl = ctx.results.get("flutter") or {}
-    real = fl.get("unstable_windows") or []
-    artefact = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
+    artefact = invalid_speed_windows(ctx.results.get("flutter"))
     opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
-                        floquet=cfg.floquet, invalid_speeds=tuple(tuple(w) for w in artefact))
+                        floquet=cfg.floquet, invalid_speeds=artefact)
     sections = []
     lcos = []
     speed_branches = []
@@ -192,7 +200,8 @@ def run(ctx) -> list:
     if ended:
         lowest["artefact_warning"] = (
             f"branch(es) {ended} end where they enter a speed window where the linear model is "
-            f"unstable only through the RFA's extrapolation beyond the tabulated k ({artefact}): "
+            f"unstable only through the RFA's extrapolation beyond the tabulated k "
+            f"({[list(w) for w in artefact]} m/s): "
             "their LCOs may continue below that window's edge, where this model cannot tell "
             "(tabulate higher k, or rfa.dissipative); the lowest LCO speed is not determined there")
         ctx.log(f"[branches] warning: {lowest['artefact_warning']}")

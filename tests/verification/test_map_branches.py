@@ -61,9 +61,8 @@ def wing_run(tmp_path_factory):
 
 
 def _artefact_windows(res):
-    fl = res["flutter"]
-    real = fl.get("unstable_windows") or []
-    return [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real]
+    from lco_continuation.stages.branches import invalid_speed_windows
+    return invalid_speed_windows(res["flutter"])
 
 
 def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
