@@ -32,10 +32,13 @@ def _jsonable(obj):
 
 @contextmanager
 def atomic_path(target: Path, suffix: str = ""):
-    """Yield a temporary path beside ``target``; rename it onto ``target`` on success."""
+    """Yield a temporary path beside ``target`` (hidden, ``.<name>.<random>.tmp`` plus
+    ``suffix`` where a writer needs an extension, e.g. ".npz"; never ``target``'s own
+    suffix alone, so that a file left by a killed run is not taken for a finished one);
+    rename it onto ``target`` on success."""
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix or target.suffix,
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp" + suffix,
                                dir=target.parent)
     os.close(fd)
     try:

@@ -162,6 +162,8 @@ def response_map(model, hinge, speeds, theta0_over_delta, duration: float, *,
     rows: dict = {}
     if cache is not None:
         cache.mkdir(parents=True, exist_ok=True)
+        for stale in cache.glob(".*.tmp*"):         # a row being written when a run was killed
+            stale.unlink(missing_ok=True)
         for i, k in enumerate(keys):
             got = _read_cache(cache / f"{k}.json")
             if got is not None and len(got.get("response", [])) == len(th0):

@@ -48,14 +48,17 @@ def test_killed_during_map_then_rerun_equals_uninterrupted(tmp_path):
     p = _lco(["run", str(case), "--out", str(run), "--quiet"], start_new_session=True)
     cache = run / ".cache" / "map"
     deadline = time.time() + 300
+    def finished_rows():
+        # complete row files only (a row being written is a hidden .<name>.<random>.tmp)
+        return [f for f in cache.glob("*.json") if not f.name.startswith(".")]
     while time.time() < deadline and p.poll() is None:
-        if cache.is_dir() and len(list(cache.glob("*.json"))) >= 2:
+        if cache.is_dir() and len(finished_rows()) >= 2:
             break
         time.sleep(0.05)
     assert p.poll() is None, "the run ended before it could be killed inside the map"
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    done_rows = len(list(cache.glob("*.json")))
+    done_rows = len(finished_rows())
     assert 1 <= done_rows < 19
     partial = _results(run)
     assert "map" not in partial and "branches" in partial   # finished stages intact

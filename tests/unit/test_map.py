@@ -70,6 +70,7 @@ def test_resume_from_row_cache(section, serial, tmp_path):
     assert any("2 of 3 rows reused" in m for m in logs)
     _same(serial, again)
     assert len(list(cache.glob("*.json"))) == 3
+    assert not list(cache.glob(".*.tmp*"))          # the stale temporary file removed
     opts = ClassifierOptions()
     assert row_key(model, hinge, 6.0, THETA0, 3.0, None, opts) != \
         row_key(model, hinge, 6.0, THETA0, 3.5, None, opts)
