@@ -67,8 +67,9 @@ class LCOBranch:
     ``special_points`` (dicts), ``status``/``reason``, the seed's describing-function
     ``family`` label, the continuation :class:`~lco_continuation.continuation.Branch`
     and ``continuation_index``, the indices of its points kept here (an end point whose
-    orbit no longer reaches a gap edge is left out), and, where H was found by
-    convergence, the ``harmonic_convergence`` record."""
+    orbit no longer reaches a gap edge is left out), where H was found by convergence
+    the ``harmonic_convergence`` record, and ``exact_reason`` (per point: why no exact
+    orbit was found, "" where one was)."""
 
     id: int
     family: str
@@ -93,6 +94,7 @@ class LCOBranch:
     continuation: object = field(default=None, repr=False)
     continuation_index: Optional[np.ndarray] = field(default=None, repr=False)
     harmonic_convergence: Tuple[dict, ...] = ()
+    exact_reason: Optional[np.ndarray] = field(default=None, repr=False)
 
     def __len__(self):
         return self.speed.size
@@ -115,6 +117,8 @@ class LCOBranch:
                   # the point's speed, period, theta_peak and state0 are an exact periodic
                   # orbit's (else the harmonic balance's, and stability is not determined)
                   "exact_orbit": bool(self.shooting_converged[i])}
+            if not self.shooting_converged[i] and self.exact_reason is not None:
+                pt["exact_orbit_reason"] = str(self.exact_reason[i])
             if self.state0 is not None:
                 pt["state0"] = [float(v) for v in self.state0[i]]
             if self.parameter != SPEED:
@@ -268,6 +272,7 @@ class _Tracer:
         x0, T = hb.state0(u, p), 2 * np.pi / hb.omega(u)
         out["exact_speed"], out["exact_value"] = hb.speed_at(p), hb.parameter_value(p)
         orb, record = None, None
+        why = "exact orbits not computed (floquet off)"
         if self.opts.floquet:
             try:
                 prev, expect, p_prev = self._predicted_sequence(hb, u, p)
@@ -279,8 +284,10 @@ class _Tracer:
                                   previous=prev,
                                   expected_peak=None if expect is None else expect[:2] + expect[4:5],
                                   previous_parameter=p_prev, check_balance=not rough, near_fold=steep)
-            except (ValueError, np.linalg.LinAlgError, RuntimeError):
-                orb = None
+                why = orb.reason or "not converged"
+            except (ValueError, np.linalg.LinAlgError, RuntimeError) as e:
+                orb, why = None, f"{type(e).__name__}: {e}"
+        out["exact_reason"] = ""
         if orb is not None and orb.converged:
             if orb.sequence is not None:
                 y = np.array([hb.theta1(u) / self.delta, float(p)])
@@ -296,6 +303,7 @@ class _Tracer:
                        switching=float(orb.method.startswith("switching")),
                        half_multipliers=np.full(N, np.nan + 0j) if hm is None else np.sort_complex(hm))
         else:
+            out["exact_reason"] = why
             out.update(max_modulus=np.nan, exact_theta_peak=np.nan, shot=0.0,
                        multipliers=np.full(N - 1, np.nan + 0j), switching=0.0,
                        half_multipliers=np.full(N, np.nan + 0j))
@@ -429,7 +437,7 @@ class _Tracer:
 
 
 _ORBIT_KEYS = ("exact_speed", "exact_value", "max_modulus", "exact_theta_peak", "shot",
-               "multipliers", "switching", "state0", "period", "half_multipliers")
+               "multipliers", "switching", "state0", "period", "half_multipliers", "exact_reason")
 
 
 class _LazyMonitor(Mapping):
@@ -491,6 +499,8 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
     idx = np.flatnonzero(reach)
     keep = np.arange(idx[0], idx[-1] + 1) if idx.size else np.arange(len(br))
     mon = {k: np.asarray(v)[keep] for k, v in br.monitor.items()}
+    if "exact_reason" in mon:
+        mon["exact_reason"] = mon["exact_reason"].astype(object)      # filled in place below
     n = keep.size
     if tr.opts.floquet:
         _fill_orbits(tr, hb, br, keep, mon)
@@ -540,7 +550,8 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str) -> LCOBranch:
                      1.0 / period, period, peak,
                      np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"])),
                      np.asarray(mon["theta1"]), stable, mm, np.asarray(mon["state0"]), shot,
-                     tuple(sps), tr.delta, br, keep)
+                     tuple(sps), tr.delta, br, keep,
+                     exact_reason=np.asarray(mon["exact_reason"], object) if "exact_reason" in mon else None)
 
 
 def _fill_orbits(tr: _Tracer, hb, br, keep, mon, max_gap: int = 8):

@@ -118,6 +118,9 @@ def test_reference_wing_branches_stage(wing_run):
     hinge = wing.hinge_law()
     pts = [p for b in hb for p in b["points"]]
     assert all((p["stable"] is not None) == p["exact_orbit"] for p in pts)
+    # and where there is none, the results say why
+    assert all(p.get("exact_orbit_reason") for p in pts if not p["exact_orbit"])
+    assert not any("exact_orbit_reason" in p for p in pts if p["exact_orbit"])
     assert sum(p["exact_orbit"] for p in pts) >= 0.98 * len(pts)
     for b in hb:
         ex = [p for p in b["points"] if p["exact_orbit"]]
