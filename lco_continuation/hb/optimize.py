@@ -78,9 +78,18 @@ def _constraints(hb: HarmonicBalance, z):
 
 def _callbacks(hb: HarmonicBalance):
     """CasADi Callbacks g(z) and dg/dz: the scaled harmonic-balance residual R and
-    theta_peak / delta (bounded below by 1: the orbit reaches the gap edges)."""
+    theta_peak / delta (bounded below by 1: the orbit reaches the gap edges). IPOPT asks
+    for both at the same z and one evaluation gives both: the last is kept."""
     import casadi as ca
     nz, nr = hb.n_unknowns + 1, hb.n_unknowns + 1
+    last = {}
+
+    def evaluate(arg):
+        z = np.array(arg[0], float).ravel()
+        key = z.tobytes()
+        if last.get("key") != key:
+            last["key"], last["value"] = key, _constraints(hb, z)
+        return last["value"]
 
     class Jac(ca.Callback):
         def __init__(self, name, opts={}):
@@ -100,7 +109,7 @@ def _callbacks(hb: HarmonicBalance):
             return ca.Sparsity.dense(nr, nz)
 
         def eval(self, arg):
-            return [_constraints(hb, np.array(arg[0]).ravel())[1]]
+            return [evaluate(arg)[1]]
 
     class Res(ca.Callback):
         def __init__(self, name, opts={}):
@@ -120,7 +129,7 @@ def _callbacks(hb: HarmonicBalance):
             return ca.Sparsity.dense(nr, 1)
 
         def eval(self, arg):
-            return [_constraints(hb, np.array(arg[0]).ravel())[0]]
+            return [evaluate(arg)[0]]
 
         def has_jacobian(self):
             return True
