@@ -9,7 +9,7 @@ from typing import Callable, Iterable, Optional, Tuple
 
 import numpy as np
 
-from .branch import Branch, SpecialPoint, join
+from .branch import Branch, End, SpecialPoint, join
 from .events import BRANCH_POINT, FOLD, Event, PointView
 from .options import ContinuationOptions
 from .problem import ContinuationProblem
@@ -132,7 +132,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
     if opts.detect_branch_points:
         evs.insert(1 if opts.detect_folds else 0, BRANCH_POINT)
 
-    def finish(points, sps, completed, reason):
+    def finish(points, sps, completed, reason, end):
         Z = np.array([c.z for c in points])
         T = np.array([c.tangent for c in points])
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(Z, axis=0), axis=1))])
@@ -142,7 +142,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         mon = {k: np.array([c.monitor[k] for c in points]) for k in sorted(keys)}
         return Branch(Z[:, :n], Z[:, n], T, s, np.array([c.iterations for c in points]),
                       np.array([c.resnorm for c in points]), mon, sps, opts, completed,
-                      reason, problem.parameter_name)
+                      reason, problem.parameter_name, end)
 
     def with_monitor(c):
         if monitor is not None:
@@ -157,7 +157,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         start.tangent[-1] = 1.0
         return finish([start], (), False,
                       f"the starting point did not converge (residual {start.resnorm:.3g} "
-                      f"after {start.iterations} Newton iterations)")
+                      f"after {start.iterations} Newton iterations)", End.START_FAILED)
     guess = np.zeros(n + 1)
     guess[-1] = 1.0 if direction >= 0 else -1.0
     if tangent0 is not None:
@@ -214,7 +214,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         a = points[-1]
         if len(points) >= opts.max_points:
             return finish(points, sps, False, f"maximum number of points ({opts.max_points}) reached "
-                          f"at {problem.display(a.z[n])}")
+                          f"at {problem.display(a.z[n])}", End.MAX_POINTS)
         zp = a.z + ds * a.tangent
         b = _newton(problem, zp, opts, (a.tangent, zp))
         if b.ok:
@@ -232,7 +232,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
             if ds < opts.ds_min:
                 return finish(points, sps, False,
                               f"step-size collapse at {problem.display(a.z[n])} "
-                              f"(ds < {opts.ds_min:g}; last failure: {last_fail})")
+                              f"(ds < {opts.ds_min:g}; last failure: {last_fail})", End.STEP_COLLAPSE)
             continue
         with_monitor(b)
         vb = b.view(n)
@@ -252,17 +252,17 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
                             idx=len(points) - 1, located_point=located_point)
             points.append(end)
             return finish(points, sps, True,
-                          f"left the parameter range at {problem.display(end.z[n])}")
+                          f"left the parameter range at {problem.display(end.z[n])}", End.PARAMETER_RANGE)
         tests_prev = _events_between(evs, a, b, tests_prev, n, opts, locate, ds_hint=ds, sps=sps,
                                      idx=len(points) - 1, located_point=located_point)
         points.append(b)
         if stop is not None:
             verdict = stop(vb)
             if verdict is not None:
-                return finish(points, sps, bool(verdict[1]), str(verdict[0]))
+                return finish(points, sps, bool(verdict[1]), str(verdict[0]), End.STOP_RULE)
         if (opts.closed_loop_tol is not None and len(points) > opts.closed_loop_min_points
                 and np.linalg.norm(b.z - points[0].z) < opts.closed_loop_tol):
-            return finish(points, sps, True, "closed loop: returned to the first point")
+            return finish(points, sps, True, "closed loop: returned to the first point", End.CLOSED_LOOP)
         ds = float(np.clip(ds * np.clip(np.sqrt(opts.newton_target / max(b.iterations, 1)),
                                         opts.shrink, opts.grow), opts.ds_min, opts.ds_max))
 

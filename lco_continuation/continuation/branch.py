@@ -2,6 +2,7 @@
 special points, the options that produced it, and how it ended)."""
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping, Optional, Tuple
@@ -15,6 +16,18 @@ def _frozen(a):
     a = np.array(a)
     a.setflags(write=False)
     return a
+
+
+class End(enum.Enum):
+    """How a continuation ended."""
+
+    PARAMETER_RANGE = "parameter_range"
+    MAX_POINTS = "max_points"
+    STEP_COLLAPSE = "step_collapse"
+    START_FAILED = "start_failed"
+    CLOSED_LOOP = "closed_loop"
+    STOP_RULE = "stop_rule"
+    JOINED = "joined"
 
 
 @dataclass(frozen=True)
@@ -39,8 +52,9 @@ class Branch:
     """Points ``u`` (npts, n), parameter ``p`` (npts,), unit tangents (npts, n + 1),
     arclength ``s`` (npts,), Newton iterations and final residual norms per point,
     ``monitor`` arrays per point (name -> (npts, ...)), ``special_points``, the
-    ``options`` used, ``completed`` (False: stopped early) and the ``reason`` it ended
-    (for a two-sided branch, both ends')."""
+    ``options`` used, ``completed`` (False: stopped early), the ``reason`` it ended
+    (for a two-sided branch, both ends') and the ``end`` (:class:`End`; JOINED for a
+    two-sided branch)."""
 
     u: np.ndarray
     p: np.ndarray
@@ -54,6 +68,7 @@ class Branch:
     completed: bool
     reason: str
     parameter_name: str = "p"
+    end: End = End.STOP_RULE
 
     def __post_init__(self):
         for name in ("u", "p", "tangent", "s", "newton_iterations", "residual_norm"):
@@ -81,7 +96,7 @@ class Branch:
         return Branch(self.u[::-1], self.p[::-1], -self.tangent[::-1], self.s[-1] - self.s[::-1],
                       self.newton_iterations[::-1], self.residual_norm[::-1],
                       {k: v[::-1] for k, v in self.monitor.items()}, sp, self.options,
-                      self.completed, self.reason, self.parameter_name)
+                      self.completed, self.reason, self.parameter_name, self.end)
 
     def plot(self, component: Optional[int] = None, ax=None):
         """p against |u| (or against ``u[:, component]``), special points marked."""
@@ -116,4 +131,4 @@ def join(lower: Branch, upper: Branch) -> Branch:
                   np.concatenate([lo.newton_iterations, upper.newton_iterations[1:]]),
                   np.concatenate([lo.residual_norm, upper.residual_norm[1:]]),
                   mon, sps, upper.options, lower.completed and upper.completed, reason,
-                  upper.parameter_name)
+                  upper.parameter_name, End.JOINED)

@@ -38,7 +38,7 @@ import numpy as np
 
 
 from ..model.piecewise import piecewise_system
-from . import modal
+from ..model import modal
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,7 +200,7 @@ class RegionFlow:
     ``x_eq = -A^-1 c``, so that ``theta(t) = C x_eq + Re(sum_j w_j e^{lam_j t})`` with
     ``w = (C V) * u``. ``ok`` is False where the closed form is unreliable (eigenvector
     matrix condition above ``max_condition``, or A singular with c along its null
-    space). ``modes`` (:class:`~lco_continuation.hb.modal.Modes`) may be shared by
+    space). ``modes`` (:class:`~lco_continuation.model.modal.Modes`) may be shared by
     regions with the same A."""
 
     def __init__(self, A, c, C, modes=None, max_condition: float = 1e8):

@@ -41,7 +41,8 @@ from typing import Optional
 import numpy as np
 
 from ..continuation import ContinuationProblem
-from . import fourier, modal
+from . import fourier
+from ..model import modal
 
 #: continuation parameters: the model's speed or a parameter of the hinge law
 SPEED = "speed"
@@ -277,7 +278,7 @@ class HarmonicBalance:
         return self._scale["d"]
 
     def reference_modes(self, p):
-        """(A_ref, its :class:`~lco_continuation.hb.modal.Modes`) at parameter p (the last
+        """(A_ref, its :class:`~lco_continuation.model.modal.Modes`) at parameter p (the last
         few are kept: the corrector and the exact orbit ask for the same p)."""
         key = float(p)
         hit = self._modes.get(key)

@@ -139,6 +139,11 @@ class AeroelasticModel:
         P0, P1, P2 = self._speed_polynomial
         return P0 + speed * P1 + speed ** 2 * P2
 
+    def A0_speed_derivative(self, speed: float) -> np.ndarray:
+        """d A0 / d U at ``speed`` (m/s), 1/(s m/s): A0 is a quadratic in U."""
+        _, P1, P2 = self._speed_polynomial
+        return P1 + 2.0 * speed * P2
+
     def state_matrix(self, speed: float, stiffness: float) -> np.ndarray:
         """State matrix of the linear hinge ``f = stiffness * theta``: A0(U) + K B C."""
         return self.A0(speed) + stiffness * np.outer(self.B, self.C)

@@ -45,3 +45,49 @@ def piecewise_system(model, speed: float, hinge) -> PiecewiseAffineSystem:
     A = tuple(A0 + s * BC for s in hinge.slopes)
     c = tuple(o * model.B for o in hinge.offsets)
     return PiecewiseAffineSystem(A=A, c=c, C=np.asarray(model.C), breakpoints=tuple(hinge.breakpoints))
+
+
+@dataclass(frozen=True, eq=False)
+class PiecewiseFamily:
+    """The piecewise-affine systems of ``model`` with ``hinge`` along one scalar
+    ``parameter``: the speed (m/s; the hinge fixed) or a parameter of the hinge law
+    (``hinge.parameter_names``; the model at the fixed ``speed``). :meth:`at` gives the
+    system, :meth:`derivative` the derivatives of its matrices, affine terms and
+    breakpoints in the parameter (d A0 / d U from the model's quadratic in U; the law's
+    pieces by complex step, exact for their affine dependence on the parameters)."""
+
+    model: object
+    hinge: object
+    parameter: str = "speed"
+    speed: float = float("nan")
+
+    def hinge_at(self, value: float):
+        if self.parameter == "speed":
+            return self.hinge
+        return self.hinge.with_parameters(**{self.parameter: float(value)})
+
+    def speed_at(self, value: float) -> float:
+        return float(value) if self.parameter == "speed" else float(self.speed)
+
+    def at(self, value: float) -> PiecewiseAffineSystem:
+        """The system at the parameter ``value`` (physical units)."""
+        return piecewise_system(self.model, self.speed_at(value), self.hinge_at(value))
+
+    def derivative(self, value: float):
+        """``(dA, dc, dbreakpoints)``: per region d A_i / dp (N, N) and d c_i / dp (N,),
+        and d b_j / dp, at ``value``."""
+        N = self.model.n_states
+        BC = np.outer(self.model.B, self.model.C)
+        if self.parameter == "speed":
+            dA0 = self.model.A0_speed_derivative(float(value))
+            R = len(self.hinge.slopes)
+            return (tuple(dA0 for _ in range(R)), tuple(np.zeros(N) for _ in range(R)),
+                    np.zeros(len(self.hinge.breakpoints)))
+        h = 1e-20 * max(abs(float(value)), 1.0)
+        par = dict(self.hinge.parameters)
+        par[self.parameter] = float(value) + 1j * h
+        bp, sl, of = self.hinge.symbolic_pieces(**par)
+        dbp = np.array([np.imag(b) / h for b in bp], float)
+        dA = tuple((np.imag(s) / h) * BC for s in sl)
+        dc = tuple((np.imag(o) / h) * np.asarray(self.model.B, float) for o in of)
+        return dA, dc, dbp

@@ -60,7 +60,10 @@ def test_quasi_steady_limit():
     Z, I = np.zeros((n, n)), np.eye(n)
     ref = eig(np.block([[Z, I], [-Kb, -Cb]]), np.block([[I, Z], [Z, Mb]]), right=False)
     got = np.linalg.eigvals(m.state_matrix(U, K))
-    assert np.allclose(np.sort_complex(got), np.sort_complex(ref), rtol=1e-10, atol=1e-10)
+    # the same eigenvalues (matched by distance: a conjugate pair's order is arbitrary)
+    d = np.abs(got[:, None] - ref[None, :])
+    assert got.size == ref.size
+    assert d.min(axis=0).max() <= 1e-10 and d.min(axis=1).max() <= 1e-10
 
 
 def test_hinge_channel_equals_hinge_spring(model):

@@ -1,5 +1,5 @@
 """Modal (eigen) form of a real state matrix, shared by the harmonic-balance resolvent
-and the closed-form flows of the exact orbit (floquet.py).
+and the closed-form region flows of the exact orbits (periodic/flows.py).
 
 ``A = V diag(lam) V^-1`` after diagonal balancing (Parlett & Reinsch 1969; LAPACK
 ``gebal`` through scipy.linalg.matrix_balance): ``V = D W``, ``V^-1 = W^-1 D^-1`` with the

@@ -1,0 +1,133 @@
+"""Exact orbits for the harmonic balance's branches: each family's branch of exact
+periodic orbits (periodic/branch.py) is continued from a certified balance point, and
+every balance point reads its exact orbit from that branch at its own parameter.
+
+The balance gives the switching sequence (the phases where its theta crosses a
+breakpoint); the switching-time problem solved from it at the balance's parameter is
+the seed, certified segment by segment. The exact branch does not depend on the
+number of harmonics: one per family serves every H.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence
+
+import numpy as np
+
+from ..model.piecewise import PiecewiseFamily
+from ..periodic.branch import ExactBranch, ExactOptions, OrbitAt, orbit_at, trace_orbits, _certified
+from ..periodic.flows import mirror_symmetric
+from ..periodic.sequence import SwitchingSequence, half_of
+from ..periodic.switching import SwitchingProblem, phase_zero_time, state_at
+from . import fourier
+from .problem import SPEED
+
+
+def balance_switches(hb, u, p):
+    """The balance's switching sequence over one period: ``(phases, durations, regions,
+    levels)`` -- the phases (rad) where theta crosses a breakpoint, the durations (s)
+    of the segments that start there, each segment's region and the breakpoint index
+    crossed at its start (empty arrays if theta crosses none)."""
+    q = hb.coefficients(u)
+    bp = np.asarray(hb.hinge_at(p).breakpoints, float)
+    ph = fourier.crossing_phases(q, hb.harmonics, bp)
+    if ph.size < 2:
+        e = np.zeros(0, int)
+        return ph, np.zeros(0), e, e
+    th = fourier.sample_matrix(hb.harmonics, ph) @ q
+    ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
+    mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
+    regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
+    return ph, np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u), regions, ilev
+
+
+def family_of(hb) -> PiecewiseFamily:
+    """The piecewise-affine systems along the balance's continuation parameter."""
+    return PiecewiseFamily(hb.model, hb.hinge, hb.parameter,
+                           float("nan") if hb.parameter == SPEED else float(hb.speed))
+
+
+def seed_orbit(hb, u, p):
+    """The certified exact orbit at the balance point (u, p) with the balance's switching
+    sequence (its half period for a symmetric orbit of a symmetric system), and the
+    :class:`SwitchingProblem` it solves; None if Newton fails or the certificate does."""
+    ph, dur, regions, levels = balance_switches(hb, u, p)
+    if ph.size < 2:
+        return None
+    fam = family_of(hb)
+    value = hb.parameter_value(p)
+    seq = SwitchingSequence(regions, levels, hb.hinge.n_regions)
+    x0 = hb.states_at(u, p, ph[:1])[0]
+    if mirror_symmetric(fam.at(value)):
+        half = half_of(seq, dur, rtol=1e-3)
+        if half is not None:
+            seq, dur = half
+    X = hb.states_at(u, p, ph)
+    x_scale = np.maximum(np.abs(X).max(axis=0), 1e-6 * float(np.abs(X).max()))
+    prob = SwitchingProblem(fam, seq, x_scale, 2 * np.pi / hb.omega(u), hb.parameter_scale,
+                            float(np.max(np.abs(hb.hinge.breakpoints))), hb.balance_scale)
+    orb = prob.solve(x0, dur, value)
+    if orb is None or not _certified(orb)[0]:
+        return None
+    return prob, orb
+
+
+@dataclass(frozen=True, eq=False)
+class ExactFamily:
+    """The exact branches found for one balance branch (``branches``) and, if none
+    could be seeded, the ``reason``."""
+
+    branches: tuple
+    reason: str = ""
+
+
+def exact_family(hb, points: Sequence, options: ExactOptions, max_branches: int = 3,
+                 known: ExactFamily = ExactFamily(())) -> ExactFamily:
+    """Exact branches through the balance ``points`` [(u, p), ...]: the ``known``
+    family's, then new ones seeded at the middle point (then outwards) not yet on a
+    branch, at most ``max_branches`` new ones."""
+    n = len(points)
+    order = np.argsort(np.abs(np.arange(n) - 0.5 * (n - 1)), kind="stable")
+    found: List[ExactBranch] = list(known.branches)
+    reason = known.reason or "no balance point gave a certified exact orbit to start from"
+    covered = np.array([_explained(read_orbit(known, hb, u, p)) for u, p in points]) \
+        if known.branches else np.zeros(n, bool)
+    max_branches += len(found)
+    tries = 0
+    for i in order:
+        if covered[i] or len(found) >= max_branches or tries >= 12:
+            continue
+        tries += 1
+        u, p = points[i]
+        seed = seed_orbit(hb, u, p)
+        if seed is None:
+            continue
+        br = trace_orbits(seed[0], seed[1], options)
+        found.append(br)
+        for j, (uj, pj) in enumerate(points):
+            if not covered[j]:
+                at = orbit_at(br, hb.parameter_value(pj), hb.theta_peak(uj), 2 * np.pi / hb.omega(uj))
+                covered[j] = at.orbit is not None or at.bounded
+    return ExactFamily(tuple(found), "" if found else reason)
+
+
+def _explained(at: OrbitAt) -> bool:
+    return at.orbit is not None or at.bounded
+
+
+def read_orbit(family: ExactFamily, hb, u, p) -> OrbitAt:
+    """The exact orbit at the balance point (u, p) from the family's branches (the one
+    nearest in theta_peak where several have one)."""
+    if not family.branches:
+        return OrbitAt(None, None, (np.nan, np.nan), family.reason)
+    value, peak = hb.parameter_value(p), hb.theta_peak(u)
+    ats = [orbit_at(b, value, peak, 2 * np.pi / hb.omega(u)) for b in family.branches]
+    good = [a for a in ats if a.orbit is not None]
+    if good:
+        return min(good, key=lambda a: abs(max(abs(a.theta_range[0]), abs(a.theta_range[1])) - peak))
+    return ats[0]
+
+
+def phase_zero_state(at: OrbitAt) -> np.ndarray:
+    """The orbit's state at the balance's phase zero (theta's first harmonic a cosine)."""
+    return state_at(at.orbit, phase_zero_time(at.orbit))

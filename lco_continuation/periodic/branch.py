@@ -1,0 +1,468 @@
+"""Branches of exact periodic orbits: the switching-time problem (switching.py)
+continued in one parameter by the generic pseudo-arclength algorithm, the switching
+sequence changed where an excursion beyond a breakpoint appears or vanishes.
+
+Along a branch every point is certified (certificate.py) and carries its Floquet
+multipliers (floquet.py). Two test functions watch the sequence: the interior margin
+(the distance of the segments' interior extrema from their regions' breakpoints) and
+the shortest excursion (a segment that starts and ends on one breakpoint). Where one
+changes sign the grazing point is located by the continuation's bisection and the
+branch goes on with the new sequence: an excursion inserted where the margin went
+negative (:meth:`SwitchingSequence.split`), removed where its duration went through
+zero (:meth:`SwitchingSequence.merged`). For a continuous vector field with a
+discontinuous Jacobian the orbit's state varies continuously through grazing (the
+discontinuity map's correction is of order 3/2 in the penetration: di Bernardo et al.,
+Piecewise-smooth Dynamical Systems, 2008, sec. 7.4), so the branch continues along the
+same tangent in the state and the parameter. Folds, branch points, period doubling,
+Neimark-Sacker and symmetry-breaking points come from the exact multipliers and are
+located the same way.
+"""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from ..continuation import ContinuationOptions, Event, continuation, correct
+from .certificate import certify_segments, excursion_times, interior_margin, segment_times
+from .floquet import Floquet, floquet, stability_change
+from .sequence import merged_durations, split_durations
+from .switching import SwitchingOrbit, SwitchingProblem
+
+
+class BranchEnd(enum.Enum):
+    """Why one end of an exact branch ends."""
+
+    PARAMETER_RANGE = "left the parameter range"
+    AMPLITUDE_LIMIT = "amplitude limit"
+    GRAZING = "grazing: the orbit no longer crosses a breakpoint"
+    MAX_POINTS = "maximum number of points"
+    STEP_COLLAPSE = "step-size collapse"
+    NOT_CERTIFIED = "switching sequence not certified"
+    SEQUENCE_CHANGES = "too many switching-sequence changes"
+    CLOSED_LOOP = "closed loop"
+    START_FAILED = "the start did not converge"
+
+
+@dataclass(frozen=True)
+class ExactOptions:
+    """Settings of :func:`trace_orbits`: the continuation's steps (scaled units: states
+    by their size on the seed orbit, durations by its period, the parameter by
+    ``p_scale``), ``max_points`` per direction, the parameter range (physical units),
+    ``theta_max`` (rad: the branch ends beyond), ``newton_tol`` (scaled residual),
+    ``event_tol`` (fraction of a step to which special points are located) and
+    ``max_changes`` of the switching sequence per direction."""
+
+    ds: float = 0.02
+    ds_min: float = 1e-8
+    ds_max: float = 0.2
+    max_points: int = 600
+    p_min: float = -np.inf
+    p_max: float = np.inf
+    theta_max: float = np.inf
+    newton_tol: float = 1e-10
+    event_tol: float = 1e-9
+    max_changes: int = 40
+
+
+@dataclass(frozen=True)
+class ExactSpecialPoint:
+    """A located special point of an exact branch: ``type`` (grazing, fold,
+    branch_point, period_doubling, neimark_sacker, symmetry_breaking), the parameter
+    ``value``, the ``orbit`` there, its ``floquet`` record, ``located`` (bisection
+    converged) and, for grazing, ``detail`` ("excursion appears" / "excursion
+    vanishes") and the grazing extremum's ``theta`` (rad)."""
+
+    type: str
+    value: float
+    orbit: SwitchingOrbit
+    floquet: Floquet
+    located: bool
+    detail: str = ""
+    theta: float = float("nan")
+    theta_range: Tuple[float, float] = (float("nan"), float("nan"))
+
+
+@dataclass(frozen=True, eq=False)
+class ExactBranch:
+    """Exact orbits along a parameter: per point the parameter ``value``, the
+    ``orbits`` (:class:`SwitchingOrbit`), their ``floquet`` records, theta's range
+    ``theta_min``/``theta_max`` (rad) and the ``piece`` (one per switching sequence,
+    each with its :class:`SwitchingProblem` in ``problems``); the ``special_points``
+    in branch order and how each end ended (``ends``: (BranchEnd, message) for the
+    low-index end and the high-index end)."""
+
+    value: np.ndarray
+    orbits: Tuple[SwitchingOrbit, ...]
+    floquet: Tuple[Floquet, ...]
+    theta_min: np.ndarray
+    theta_max: np.ndarray
+    piece: np.ndarray
+    problems: Tuple[SwitchingProblem, ...]
+    special_points: Tuple[ExactSpecialPoint, ...]
+    ends: Tuple[Tuple[BranchEnd, str], Tuple[BranchEnd, str]]
+
+    def __len__(self):
+        return self.value.size
+
+    @property
+    def theta_peak(self) -> np.ndarray:
+        return np.maximum(np.abs(self.theta_min), np.abs(self.theta_max))
+
+    @property
+    def max_modulus(self) -> np.ndarray:
+        return np.array([f.max_modulus for f in self.floquet])
+
+
+@dataclass
+class _Watch:
+    """What the stop rule saw at the last point: the sequence change it asks for."""
+
+    change: Optional[tuple] = None
+
+
+def _monitor(problem: SwitchingProblem):
+    def mon(u, p):
+        orb = problem.orbit(u, p)
+        seq, rs = orb.sequence, orb.regions
+        bp = rs.breakpoints
+        T = float(np.sum(orb.durations))
+        good, rng, _ = certify_segments(rs.flows, orb.X, orb.durations, np.array(seq.regions), bp,
+                                        samples=32 if seq.mirror else 64,
+                                        end_tol=1e-8 * float(np.abs(bp).max()))
+        if seq.mirror and good:
+            rng = (min(rng[0], -rng[1]), max(rng[1], -rng[0]))
+        margin = interior_margin(rs.flows, orb.X, orb.durations, seq, bp)
+        exc = [k for k in range(seq.m) if seq.end_level(k) == seq.segment(k)[1]]
+        k_short = min(exc, key=lambda k: orb.durations[k]) if exc else None
+        shortest = float(orb.durations[k_short]) / T if exc else np.inf
+        fq = floquet(orb.product, seq.mirror)
+        return {"orbit": orb, "floquet": fq, "certified": float(good), "theta_min": rng[0],
+                "theta_max": rng[1], "margin": margin[0] / float(np.abs(bp).max()),
+                "margin_at": margin[1:], "shortest": shortest, "k_short": k_short,
+                "max_modulus": fq.max_modulus}
+    return mon
+
+
+def _events():
+    def classify(before, after):
+        return stability_change(before.monitor["floquet"], after.monitor["floquet"],
+                                bool(np.sign(before.tangent[-1]) != np.sign(after.tangent[-1])))
+    return [Event("grazing_appears", lambda v: v.monitor["margin"]),
+            Event("grazing_vanishes", lambda v: v.monitor["shortest"]),
+            Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify)]
+
+
+def _stop(watch: _Watch, opts: ExactOptions):
+    def rule(v):
+        m = v.monitor
+        if m["shortest"] < 0:
+            watch.change = ("merge", m["k_short"])
+            return ("an excursion vanishes", False)
+        if m["margin"] < 0:
+            k, t, side = m["margin_at"]
+            watch.change = ("split", k, t, side)
+            return ("an excursion appears", False)
+        if m["certified"] < 0.5:
+            watch.change = ("uncertified",)
+            return ("switching sequence not certified", False)
+        if max(abs(m["theta_min"]), abs(m["theta_max"])) > opts.theta_max:
+            watch.change = ("amplitude",)
+            return ("amplitude limit", True)
+        return None
+    return rule
+
+
+def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> ContinuationOptions:
+    return ContinuationOptions(ds=opts.ds, ds_min=opts.ds_min, ds_max=opts.ds_max,
+                               max_points=opts.max_points, p_min=opts.p_min / problem.p_scale,
+                               p_max=opts.p_max / problem.p_scale, newton_tol=opts.newton_tol,
+                               step_tol=1e-13, newton_max_iter=12, newton_target=4, max_angle=0.3,
+                               detect_branch_points=True, event_tol=opts.event_tol,
+                               event_max_iter=60)
+
+
+_ENDS = {"parameter_range": BranchEnd.PARAMETER_RANGE, "max_points": BranchEnd.MAX_POINTS,
+         "step_collapse": BranchEnd.STEP_COLLAPSE, "start_failed": BranchEnd.START_FAILED,
+         "closed_loop": BranchEnd.CLOSED_LOOP}
+
+
+@dataclass
+class _Piece:
+    problem: SwitchingProblem
+    points: list                 # monitor dicts, in tracing order
+    special: list = field(default_factory=list)
+
+
+def _special(sp) -> Optional[ExactSpecialPoint]:
+    m = sp.monitor
+    if not m or "orbit" not in m:
+        return None
+    typ, detail = sp.type, ""
+    if typ.startswith("grazing_"):
+        typ, detail = "grazing", ("excursion appears" if sp.type == "grazing_appears" else "excursion vanishes")
+    orb = m["orbit"]
+    theta = float("nan")
+    if typ == "grazing":
+        theta = _grazing_theta(m, detail)
+    rng = (float(m["theta_min"]), float(m["theta_max"]))
+    if not np.all(np.isfinite(rng)):
+        rng = sampled_theta_range(orb)
+    return ExactSpecialPoint(typ, orb.value, orb, m["floquet"], bool(sp.located), detail, theta, rng)
+
+
+def sampled_theta_range(orbit: SwitchingOrbit, samples: int = 64) -> Tuple[float, float]:
+    """(min, max) of theta over the orbit's samples (where it is not certified: no
+    refinement of the extrema)."""
+    seq, flows = orbit.sequence, orbit.regions.flows
+    T = float(np.sum(orbit.durations))
+    lo, hi = np.inf, -np.inf
+    for k, r in enumerate(seq.regions):
+        fl = flows[r]
+        w = fl.weights(orbit.X[k])
+        th = fl.theta(w, segment_times(fl, w, max(float(orbit.durations[k]), 0.0), T, samples), order=0)[0]
+        lo, hi = min(lo, float(th.min())), max(hi, float(th.max()))
+    if seq.mirror:
+        lo, hi = min(lo, -hi), max(hi, -lo)
+    return lo, hi
+
+
+def _grazing_theta(m, detail) -> float:
+    """theta at the grazing extremum of a located grazing point (rad)."""
+    orb = m["orbit"]
+    seq, rs = orb.sequence, orb.regions
+    if detail == "excursion appears":
+        k, t, _ = m["margin_at"]
+        if k is None:
+            return float("nan")
+        fl = rs.flows[seq.regions[k]]
+        return float(fl.theta(fl.weights(orb.X[k]), [t], order=0)[0][0])
+    k = m["k_short"]
+    return float(rs.breakpoints[seq.segment(k)[1]]) if k is not None else float("nan")
+
+
+def _split_start(problem, before, after, change):
+    """The first orbit after an excursion appeared in segment k of ``after`` (beyond the
+    grazing point ``before``, the located one): the new sequence seeded by the old
+    orbit's crossing times of the level, solved at ``after``'s parameter. Returns
+    ``(problem, orbit, (u, p) behind)`` or None."""
+    _, k, t_e, side = change
+    orb = after["orbit"]
+    seq, rs = orb.sequence, orb.regions
+    fl = rs.flows[seq.regions[k]]
+    lo, hi = seq.region_bounds(k, rs.breakpoints)
+    level = hi if side > 0 else lo
+    times = excursion_times(fl, fl.weights(orb.X[k]), float(orb.durations[k]), level, side, t_e)
+    if times is None:
+        return None
+    new = problem.with_sequence(seq.split(k, side))
+    start = new.solve(orb.x0, split_durations(orb.durations, k, *times), orb.value)
+    if start is None:
+        return None
+    g = before["orbit"]
+    kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
+    behind = new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value)
+    return new, start, behind
+
+
+def _rotated(orb: SwitchingOrbit, shift: int):
+    """(sequence, x0, durations) of ``orb`` started ``shift`` segments later."""
+    return orb.sequence.rotated(shift), orb.X[shift].copy(), np.roll(orb.durations, -shift)
+
+
+def _merge_start(problem, before, behind, k, ahead: float = 0.05):
+    """The first orbit after the excursion of segment k vanished at the located grazing
+    point ``before`` (``behind``: the last orbit before it): the sequence rotated so
+    that k is inside and segments k-1, k, k+1 joined; the new branch is entered a
+    fraction ``ahead`` of the last step beyond the grazing point (on the hyperplane
+    normal to the step: at the grazing point itself the interior extremum touches the
+    breakpoint). Returns ``(problem, orbit, (u, p) behind)``, or None where the joined
+    sequence stays in one region (no excursion left: the branch ends)."""
+    seq = before["orbit"].sequence
+    if seq.m < 3:
+        return None
+    shift = (k - 1) % seq.m
+    rseq = seq.rotated(shift)
+    mseq = rseq.merged(1)
+    if mseq is None or len(set(mseq.full().regions)) < 2:
+        return None             # the orbit stays in one region: it no longer switches
+    new = problem.with_sequence(mseq)
+
+    def mapped(m):
+        _, x0, tau = _rotated(m["orbit"], shift)
+        return np.append(*new.pack(x0, merged_durations(tau, 1), m["orbit"].value))
+    zg, zb = mapped(before), mapped(behind)
+    step = zg - zb
+    if not np.linalg.norm(step) > 0:
+        return None
+    z = zg + ahead * step
+    u, p, ok, res, _ = correct(new.continuation_problem(), z[:-1], z[-1],
+                               ContinuationOptions(newton_tol=1e-10, step_tol=1e-13, newton_max_iter=16),
+                               constraint=step)
+    if not ok:
+        return None
+    start = new.orbit(u, p, res)
+    if not np.all(start.durations > 0):
+        return None
+    return new, start, (zb[:-1], zb[-1])
+
+
+def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction: int, opts: ExactOptions):
+    """The pieces of the branch from ``orbit`` in one direction and how it ended."""
+    u0, p0 = problem.pack(orbit.x0, orbit.durations, orbit.value)
+    tangent0 = None
+    pieces: List[_Piece] = []
+    for _ in range(opts.max_changes + 1):
+        watch = _Watch()
+        br = continuation(problem.continuation_problem(), u0, p0, _continuation_options(opts, problem),
+                          direction=direction, tangent0=tangent0, monitor=_monitor(problem),
+                          events=_events(), stop=_stop(watch, opts))
+        if br.end.value == "start_failed":
+            return pieces, (BranchEnd.START_FAILED, br.reason)
+        pts = [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
+        sps = [s for s in (_special(sp) for sp in br.special_points) if s is not None]
+        change = watch.change
+        if change is None:
+            pieces.append(_Piece(problem, pts, sps))
+            return pieces, (_ENDS.get(br.end.value, BranchEnd.STEP_COLLAPSE), br.reason)
+        if change[0] == "amplitude":
+            pieces.append(_Piece(problem, pts, sps))
+            return pieces, (BranchEnd.AMPLITUDE_LIMIT, br.reason)
+        after = pts.pop()                           # beyond the grazing point: not an orbit of this sequence
+        kind = {"split": "grazing_appears", "merge": "grazing_vanishes"}.get(change[0])
+        graze = [s for s, sp in zip(sps, br.special_points) if sp.type == kind]
+        sps = [s for s in sps if s.value is not None]
+        pieces.append(_Piece(problem, pts, sps))
+        if change[0] == "uncertified":
+            return pieces, (BranchEnd.NOT_CERTIFIED, f"{br.reason} at {problem.family.parameter} = "
+                            f"{after['orbit'].value:.6g}")
+        before = _located_monitor(br, kind) or pts[-1]
+        if change[0] == "split":
+            nxt = _split_start(problem, before, after, change)
+        else:
+            last = pts[-1] if pts[-1]["orbit"] is not before["orbit"] or len(pts) < 2 else pts[-2]
+            nxt = _merge_start(problem, before, last, _k_short(before, change[1]))
+        if nxt is None:
+            if change[0] == "merge":
+                return pieces, (BranchEnd.GRAZING, f"grazing at {problem.family.parameter} = "
+                                f"{before['orbit'].value:.6g}: no excursion left beyond a breakpoint")
+            return pieces, (BranchEnd.NOT_CERTIFIED, f"no orbit with the new switching sequence after "
+                            f"grazing at {problem.family.parameter} = {before['orbit'].value:.6g}")
+        problem, start, behind = nxt
+        u0, p0 = problem.pack(start.x0, start.durations, start.value)
+        tangent0 = np.append(u0, p0) - np.append(*behind)
+    return pieces, (BranchEnd.SEQUENCE_CHANGES, f"more than {opts.max_changes} switching-sequence changes")
+
+
+def _k_short(monitor, k) -> int:
+    """The vanishing segment at the located grazing point (else the stop rule's)."""
+    ks = monitor.get("k_short")
+    return int(ks) if ks is not None else int(k)
+
+
+def _located_monitor(br, kind):
+    """The monitor values at the last located special point of type ``kind``."""
+    for sp in reversed(br.special_points):
+        if sp.type == kind and sp.monitor and "orbit" in sp.monitor:
+            return dict(sp.monitor)
+    return None
+
+
+def trace_orbits(problem: SwitchingProblem, orbit: SwitchingOrbit, options: ExactOptions = ExactOptions()) -> ExactBranch:
+    """The branch of exact orbits through ``orbit`` (a certified solution of
+    ``problem``), continued both ways until each end's :class:`BranchEnd`."""
+    down, end_down = _trace_direction(problem, orbit, -1, options)
+    up, end_up = _trace_direction(problem, orbit, +1, options)
+    rows, problems, sps = [], [], []
+    for i, pc in enumerate(reversed(down)):
+        problems.append(pc.problem)
+        rows += [(len(problems) - 1, m) for m in reversed(pc.points)]
+        sps += list(reversed(pc.special))
+    for j, pc in enumerate(up):
+        problems.append(pc.problem)
+        pts = pc.points[1:] if j == 0 and rows else pc.points       # the seed, once
+        rows += [(len(problems) - 1, m) for m in pts]
+        sps += list(pc.special)
+    return ExactBranch(np.array([m["orbit"].value for _, m in rows]), tuple(m["orbit"] for _, m in rows),
+                       tuple(m["floquet"] for _, m in rows), np.array([m["theta_min"] for _, m in rows]),
+                       np.array([m["theta_max"] for _, m in rows]), np.array([i for i, _ in rows]),
+                       tuple(problems), tuple(sps), (end_down, end_up))
+
+
+@dataclass(frozen=True, eq=False)
+class OrbitAt:
+    """The exact orbit of a branch at one parameter value (``orbit``, its ``floquet``
+    record and theta's range), or None with the ``reason`` there is none."""
+
+    orbit: Optional[SwitchingOrbit]
+    floquet: Optional[Floquet]
+    theta_range: Tuple[float, float]
+    reason: str = ""
+    bounded: bool = False           # no orbit because a fold or the branch's end bounds it
+
+
+def _nearest_special(branch: ExactBranch, value: float, types=("fold",)):
+    sps = [s for s in branch.special_points if s.type in types]
+    return min(sps, key=lambda s: abs(s.value - value)) if sps else None
+
+
+def orbit_at(branch: ExactBranch, value: float, theta_peak: float, period: float,
+             tol: float = 0.1) -> OrbitAt:
+    """The orbit of ``branch`` at the parameter ``value`` nearest to ``(theta_peak (rad),
+    period (s))`` in relative distance, at most ``tol``: interpolated between the two
+    branch points that bracket ``value`` and corrected by Newton at that value (only
+    the nearest bracket is tried: where a branch folds, another sheet at the same value
+    is another orbit). Where there is none the reason names what bounds the branch (a
+    fold or its end)."""
+    v = branch.value
+    same = branch.piece[:-1] == branch.piece[1:]
+    brk = np.flatnonzero(same & ((v[:-1] - value) * (v[1:] - value) <= 0))
+    if brk.size == 0:
+        return OrbitAt(None, None, (np.nan, np.nan), _why_not(branch, value), True)
+    peak = branch.theta_peak
+    per = np.array([o.period for o in branch.orbits])
+    w = np.clip((value - v[brk]) / np.where(v[brk + 1] != v[brk], v[brk + 1] - v[brk], 1.0), 0.0, 1.0)
+    g_peak = peak[brk] + w * (peak[brk + 1] - peak[brk])
+    g_per = per[brk] + w * (per[brk + 1] - per[brk])
+    dist = np.maximum(np.abs(g_peak / theta_peak - 1), np.abs(g_per / period - 1))
+    j = int(np.argmin(dist))
+    if dist[j] > tol:
+        return OrbitAt(None, None, (np.nan, np.nan),
+                       f"no exact orbit at {value:.6g} within {tol:.0%} of the balance's theta_peak and "
+                       f"period (nearest {dist[j]:.1%} off); {_why_not(branch, value)}", True)
+    i, wi = int(brk[j]), float(w[j])
+    a, b = branch.orbits[i], branch.orbits[i + 1]
+    sol = branch.problems[branch.piece[i]].solve((1 - wi) * a.x0 + wi * b.x0,
+                                                 (1 - wi) * a.durations + wi * b.durations, value)
+    if sol is not None:
+        ok, rng = _certified(sol)
+        pk = max(abs(rng[0]), abs(rng[1]))
+        if ok and abs(pk - g_peak[j]) <= 2 * abs(peak[i + 1] - peak[i]) + 1e-3 * pk:
+            return OrbitAt(sol, floquet(sol.product, sol.sequence.mirror), rng)
+    return OrbitAt(None, None, (np.nan, np.nan),
+                   f"Newton at {value:.6g} from the exact branch's points {i}-{i + 1} did not converge to "
+                   f"their orbit; {_why_not(branch, value)}")
+
+
+def _certified(orbit: SwitchingOrbit):
+    seq, rs = orbit.sequence, orbit.regions
+    bp = rs.breakpoints
+    good, rng, _ = certify_segments(rs.flows, orbit.X, orbit.durations, np.array(seq.regions), bp,
+                                    samples=32 if seq.mirror else 64, end_tol=1e-8 * float(np.abs(bp).max()))
+    if seq.mirror and good:
+        rng = (min(rng[0], -rng[1]), max(rng[1], -rng[0]))
+    return good, tuple(rng)
+
+
+def _why_not(branch: ExactBranch, value: float) -> str:
+    """Why ``branch`` has no orbit at ``value``: the fold or the end that bounds it."""
+    fold = _nearest_special(branch, value)
+    lo_end, hi_end = branch.ends
+    ends = [(branch.value[0], lo_end), (branch.value[-1], hi_end)]
+    v_end, (end, msg) = min(ends, key=lambda e: abs(e[0] - value))
+    if fold is not None and abs(fold.value - value) <= abs(v_end - value):
+        return (f"beyond the fold of the exact orbits at {fold.value:.6g} (the harmonic balance's "
+                f"point lies at {value:.6g})")
+    return f"beyond the end of the exact branch at {v_end:.6g} ({end.name.lower()}: {msg})"

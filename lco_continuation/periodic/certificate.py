@@ -1,0 +1,263 @@
+"""The certificate of a switching-time orbit: proof that each segment between two
+switches stays in its region, the extremes of theta over the orbit, and the margin by
+which secondary extrema keep inside their regions (zero at grazing).
+
+theta on a segment is a sum of exponentials (periodic/flows.py), so its samples with a
+bound of its curvature between them decide whether it leaves the region between
+samples; the extremes are refined by Newton iterations on theta' = 0.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 64,
+                     max_depth: int = 14, end_tol: float = 0.0):
+    """Proof that each segment of a switching-time orbit stays in its region.
+
+    On segment k the distances of theta to the region's breakpoints, d(t) >= 0, are
+    sampled with their derivatives (``samples`` per period of the orbit, at least 8 per
+    segment and 8 per cycle of the fastest mode contributing to theta'). On a sample interval [t_a, t_b], |theta''| <= K_ab = sum_j |w_j lam_j^2|
+    max(e^{Re lam_j t_a}, e^{Re lam_j t_b}) (theta = theta_eq + Re sum w_j e^{lam_j t},
+    :class:`RegionFlow`; the bound of each interval, so fast decaying modes excited at a
+    switch count only where they are alive), hence d(t_a + s) >= d(t_a) + d'(t_a) s -
+    K_ab s^2 / 2 from either end: the interval is inside when both concave bounds are
+    positive up to its midpoint (a segment end on a breakpoint must leave or enter it
+    transversally). Intervals that fail are bisected up to ``max_depth`` times;
+    ``end_tol`` (rad) is how far from its breakpoint a segment may end (the switching
+    residual). Returns ``(certified, (theta_min, theta_max), k)`` with the extremes of
+    theta over the orbit (:func:`_segment_extreme`) and the first segment not certified
+    (None if all are)."""
+    bp = np.asarray(breakpoints, float)
+    T = float(np.sum(durations))
+    lo_best, hi_best = np.inf, -np.inf
+    samples_k = []
+    for k, r in enumerate(regions):
+        fl = flows[r]
+        tau = float(durations[k])
+        w = fl.weights(X[k])
+        # at least 8 samples per cycle of the fastest mode that contributes to theta'
+        # (a switch excites the high modes: ripples near the peak)
+        wl = np.abs(w * fl.lam)
+        sig = wl >= 1e-4 * wl.max() if wl.size and wl.max() > 0 else np.zeros(wl.size, bool)
+        fmax = float(np.abs(fl.lam.imag[sig]).max()) / (2 * np.pi) if sig.any() else 0.0
+        n = int(min(4096, max(8, np.ceil(samples * tau / T), np.ceil(8 * tau * fmax))))
+        t = np.linspace(0.0, tau, n + 1)
+        th, dth, _ = fl.theta(w, t)
+        lo = bp[r - 1] if r > 0 else None
+        hi = bp[r] if r < bp.size else None
+        for b, sg in ((lo, 1.0), (hi, -1.0)):
+            if b is None:
+                continue
+            if not _inside(fl, w, t, sg * (th - b), sg * dth, b, sg, max_depth, end_tol):
+                return False, (np.nan, np.nan), k
+        samples_k.append((fl, w, t, th, dth))
+    # the extremes: refined on the segments whose extreme samples are within 5 % of the
+    # range of the orbit's extreme samples (the others cannot hold the extreme)
+    smin = np.array([v[3].min() for v in samples_k])
+    smax = np.array([v[3].max() for v in samples_k])
+    span = float(smax.max() - smin.min())
+    for k in np.flatnonzero(smin <= smin.min() + 0.05 * span):
+        lo_best = min(lo_best, _segment_extreme(*samples_k[k], False))
+    for k in np.flatnonzero(smax >= smax.max() - 0.05 * span):
+        hi_best = max(hi_best, _segment_extreme(*samples_k[k], True))
+    return True, (lo_best, hi_best), None
+
+
+def _segment_extreme(fl, w, t, th, dth, is_max: bool, keep: int = 3) -> float:
+    """The largest (``is_max``) or smallest theta on a segment from its samples: the
+    end samples and, of the sample intervals where theta' changes sign the right way,
+    the ``keep`` with the most extreme samples, each refined by Newton iterations on
+    theta' = 0 safeguarded by the shrinking bracket (all at once; a ripple of the high
+    modes may put the extreme sample on a neighbouring local extremum)."""
+    sg = 1.0 if is_max else -1.0
+    y, dy = sg * th, sg * dth
+    best = float(max(y[0], y[-1]))
+    idx = np.flatnonzero((dy[:-1] > 0) & (dy[1:] < 0))
+    if idx.size == 0:
+        return sg * float(max(best, y.max()))
+    idx = idx[np.argsort(-np.maximum(y[idx], y[idx + 1]))[:keep]]
+    best = max(best, float(np.max(y[idx])), float(np.max(y[idx + 1])))
+    lo, hi = t[idx].copy(), t[idx + 1].copy()
+    dlo, dhi = dy[idx], dy[idx + 1]
+    x = lo - dlo * (hi - lo) / (dhi - dlo)
+    # theta is stationary at the root: a location error dt changes it by theta'' dt^2 / 2
+    tol = 1e-9 * max(float(t[-1]), 1e-300)
+    for _ in range(12):
+        _, d1, d2 = fl.theta(w, x)
+        d1, d2 = sg * d1, sg * d2
+        left = d1 > 0                       # the root lies above x
+        lo, hi = np.where(left, x, lo), np.where(left, hi, x)
+        nz = d2 != 0
+        xn = np.where(nz, x - d1 / np.where(nz, d2, 1.0), 0.5 * (lo + hi))
+        bad = ~np.isfinite(xn) | (xn <= lo) | (xn >= hi)
+        xn = np.where(bad, 0.5 * (lo + hi), xn)
+        done = np.abs(xn - x) <= tol
+        x = xn
+        if np.all(done):
+            break
+    return sg * max(best, float(np.max(sg * fl.theta(w, x, order=0)[0])))
+
+
+def _excursions(fl, w, tau, lo, hi, n: int = 4000):
+    """Sub-intervals of a segment [0, tau] where theta leaves [lo, hi] (sampled at n
+    points, crossings refined by bisection): ``[(t_out, t_back, side)]``, side -1 below
+    lo, +1 above hi; an excursion still out at tau is not returned (the segment ends on
+    the breakpoint)."""
+    from scipy.optimize import brentq
+    t = np.linspace(0.0, tau, n + 1)
+    th = fl.theta(w, t, order=0)[0]
+    out = []
+    for b, side in ((lo, -1), (hi, 1)):
+        if b is None:
+            continue
+        dist = side * (th - b)                 # > 0 outside
+        dist[0] = dist[-1] = -abs(dist[0]) - 1e-300
+        s_ = dist > 0
+        ups = np.flatnonzero(~s_[:-1] & s_[1:])
+        downs = np.flatnonzero(s_[:-1] & ~s_[1:])
+        f = lambda x: side * (fl.theta(w, [x], order=0)[0][0] - b)
+        for a in ups:
+            c = downs[downs >= a]
+            if c.size == 0:
+                continue
+            c = c[0]
+            try:
+                t1 = brentq(f, t[a], t[a + 1], xtol=1e-15 * tau)
+                t2 = brentq(f, t[c], t[c + 1], xtol=1e-15 * tau)
+            except ValueError:
+                continue
+            if 0 < t1 < t2 < tau:
+                out.append((t1, t2, side))
+    return sorted(out)
+
+
+def _inside(fl, w, t, d, dd, b, sg, depth, end_tol):
+    """Are the distances d(t) (>= 0 wanted, 0 only at a segment end, within
+    ``end_tol``) positive between the samples t? (Concave bounds with the interval's
+    curvature bound from both ends of each interval, all intervals at once; the
+    undecided ones are bisected.)"""
+    tol = 64 * np.finfo(float).eps * (abs(b) + float(np.abs(w).sum()) + abs(fl.theta_eq))
+    end_tol = max(end_tol, tol)
+    if d[0] < -end_tol or d[-1] < -end_tol or (d.size > 2 and np.any(d[1:-1] <= tol)):
+        return False
+    a2 = np.abs(w) * np.abs(fl.lam) ** 2
+    rl = fl.lam.real
+    ta, tb, da, db, pa, pb = t[:-1], t[1:], d[:-1], d[1:], dd[:-1], dd[1:]
+    for _ in range(depth + 1):
+        half = 0.5 * (tb - ta)
+        # |theta''| on [ta, tb]: each mode's |w lam^2| e^{Re lam t} at its larger end
+        K = np.exp(np.minimum(np.where(rl > 0, tb[:, None], ta[:, None]) * rl[None, :], 700.0)) @ a2
+        qa = da + pa * half - 0.5 * K * half * half
+        qb = db - pb * half - 0.5 * K * half * half
+        open_ = ~((qa > 0) & (qb > 0))
+        if not open_.any():
+            return True
+        ta, tb, da, db, pa, pb, half = (x[open_] for x in (ta, tb, da, db, pa, pb, half))
+        tm = ta + half
+        thm, dthm, _ = fl.theta(w, tm)
+        dm, pm = sg * (thm - b), sg * dthm
+        if np.any(dm <= tol):
+            return False
+        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
+        da, db = np.concatenate([da, dm]), np.concatenate([dm, db])
+        pa, pb = np.concatenate([pa, pm]), np.concatenate([pm, pb])
+    return False
+
+
+def segment_times(fl, w, tau: float, period: float, samples: int = 64) -> np.ndarray:
+    """Sample times on a segment: ``samples`` per ``period``, at least 8 per segment and
+    8 per cycle of the fastest mode that contributes to theta' (a switch excites the
+    structure's high modes: ripples near the extrema)."""
+    wl = np.abs(w * fl.lam)
+    sig = wl >= 1e-4 * wl.max() if wl.size and wl.max() > 0 else np.zeros(wl.size, bool)
+    fmax = float(np.abs(fl.lam.imag[sig]).max()) / (2 * np.pi) if sig.any() else 0.0
+    n = int(min(4096, max(8, np.ceil(samples * tau / period), np.ceil(8 * tau * fmax))))
+    return np.linspace(0.0, tau, n + 1)
+
+
+def _stationary(fl, w, lo, hi, sg: float, iterations: int = 30):
+    """Times in the brackets (lo, hi) (arrays) where sg theta' goes from + to -:
+    Newton on theta' = 0 safeguarded by the shrinking bracket, all at once."""
+    _, dlo, _ = fl.theta(w, lo)
+    _, dhi, _ = fl.theta(w, hi)
+    dlo, dhi = sg * dlo, sg * dhi
+    x = lo - dlo * (hi - lo) / np.where(dhi != dlo, dhi - dlo, 1.0)
+    tol = 1e-15 * max(float(np.max(hi)), 1e-300)
+    for _ in range(iterations):
+        _, d1, d2 = fl.theta(w, x)
+        d1, d2 = sg * d1, sg * d2
+        left = d1 > 0
+        lo, hi = np.where(left, x, lo), np.where(left, hi, x)
+        nz = d2 != 0
+        xn = np.where(nz, x - d1 / np.where(nz, d2, 1.0), 0.5 * (lo + hi))
+        bad = ~np.isfinite(xn) | (xn <= lo) | (xn >= hi)
+        xn = np.where(bad, 0.5 * (lo + hi), xn)
+        done = np.abs(xn - x) <= tol
+        x = xn
+        if np.all(done):
+            break
+    return x
+
+
+def interior_margin(flows, X, durations, sequence, breakpoints, samples: int = 64):
+    """How far the interior extrema of theta keep inside their segments' regions: the
+    smallest distance (rad) from an interior local maximum to the region's upper
+    breakpoint or from an interior local minimum to its lower one, over the segments of
+    ``sequence`` (periodic/sequence.py). It passes through zero where an excursion beyond
+    a breakpoint appears (grazing) and is negative beyond. Returns ``(margin, k, t,
+    side)``: the segment, the time after its start and the side (+1 upper, -1 lower) of
+    the smallest; ``(inf, None, None, 0)`` if no segment has an interior extremum facing a
+    breakpoint."""
+    bp = np.asarray(breakpoints, float)
+    period = float(np.sum(durations))
+    best = (np.inf, None, None, 0)
+    for k in range(sequence.m):
+        fl = flows[sequence.regions[k]]
+        tau = float(durations[k])
+        if not tau > 0:
+            continue
+        w = fl.weights(X[k])
+        t = segment_times(fl, w, tau, period, samples)
+        _, dth, _ = fl.theta(w, t)
+        lo, hi = sequence.region_bounds(k, bp)
+        for b, sg in ((hi, 1.0), (lo, -1.0)):
+            if b is None:
+                continue
+            d = sg * dth
+            idx = np.flatnonzero((d[:-1] > 0) & (d[1:] <= 0))
+            if idx.size == 0:
+                continue
+            ts = _stationary(fl, w, t[idx], t[idx + 1], sg)
+            th = fl.theta(w, ts, order=0)[0]
+            gaps = sg * (b - th)
+            j = int(np.argmin(gaps))
+            if gaps[j] < best[0]:
+                best = (float(gaps[j]), k, float(ts[j]), int(sg))
+    return best
+
+
+def excursion_times(fl, w, tau: float, level: float, side: int, t_near: float):
+    """The times (t_out, t_back) around ``t_near`` on a segment [0, tau] between which theta
+    is beyond ``level`` on ``side`` (+1 above, -1 below), by bracketing outwards from
+    t_near and Brent's method; None if theta is not beyond the level at t_near."""
+    from scipy.optimize import brentq
+
+    def f(t):
+        return side * (fl.theta(w, [t], order=0)[0][0] - level)
+    if not f(t_near) > 0:
+        return None
+    out = []
+    for end in (0.0, tau):
+        a, b = t_near, t_near
+        step = 1e-3 * tau
+        while True:
+            b = a + (step if end > t_near else -step)
+            b = min(max(b, 0.0), tau)
+            if f(b) <= 0:
+                break
+            if b == end:
+                return None
+            a, step = b, 2 * step
+        out.append(brentq(f, min(a, b), max(a, b), xtol=1e-15 * tau, rtol=4 * np.finfo(float).eps))
+    return out[0], out[1]

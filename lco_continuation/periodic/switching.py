@@ -1,0 +1,259 @@
+"""Periodic orbits of a continuous piecewise-affine system as a boundary-value problem
+in the switching times: the unknowns are the state x_0 at the first switch and the
+durations tau_k of the segments between switches (multiple shooting with the switching
+times as unknowns; Leine & Nijmeijer 2004, sec. 3.4), for a given
+:class:`~lco_continuation.periodic.sequence.SwitchingSequence`.
+
+With ``x_{k+1} = x_eq + e^{A_k tau_k} (x_k - x_eq)`` on segment k's region, the equations
+are the phase condition ``C x_0 = L_0`` (the orbit starts on a switching surface), the
+switching conditions ``C x_k = L_k`` (k = 1..m-1) and the closing condition
+``x_m = x_0`` (``x_m = -x_0`` for the half period of a mirror-symmetric orbit). The
+Jacobian is exact: in x_0 the product of the exponentials, in tau_k the vector field
+at the segment's end, in the parameter the Frechet derivative of the exponentials and
+the equilibria's and breakpoints' derivatives (periodic/flows.py). The monodromy
+matrix is the product of the segments' exponentials (saltation matrices are the
+identity for a continuous vector field).
+
+:class:`SwitchingProblem` poses it for the generic pseudo-arclength continuation in
+scaled unknowns (states by their size on the orbit, durations by the period, the
+parameter by a tenth of its range); it knows nothing of what the system models.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..continuation import ContinuationOptions, ContinuationProblem, correct
+from .flows import region_flows
+from .sequence import SwitchingSequence
+
+
+@dataclass(frozen=True, eq=False)
+class RegionSet:
+    """The region flows of the family at one parameter ``value``, the ``breakpoints``
+    and, for the parameter column of the Jacobian, the derivatives: per region the
+    modal perturbation V^-1 A' V and x_eq', and the breakpoints' b'."""
+
+    value: float
+    flows: tuple
+    breakpoints: np.ndarray
+    dA_modal: tuple
+    dx_eq: tuple
+    dbreakpoints: np.ndarray
+
+    @property
+    def ok(self) -> bool:
+        return all(f.ok for f in self.flows)
+
+
+def region_set(family, value: float, scale=None) -> RegionSet:
+    """The :class:`RegionSet` of ``family`` (model.piecewise.PiecewiseFamily) at ``value``."""
+    system = family.at(value)
+    flows = tuple(region_flows(system, scale=scale))
+    dA, dc, dbp = family.derivative(value)
+    dAm, dxe, cache = [], [], {}
+    for fl, a, c in zip(flows, dA, dc):
+        key = (id(fl.V), a.tobytes())
+        if key not in cache:
+            cache[key] = fl.modal_perturbation(a)
+        dAm.append(cache[key])
+        dxe.append(fl.equilibrium_derivative(a, c))
+    return RegionSet(float(value), flows, np.asarray(system.breakpoints, float), tuple(dAm), tuple(dxe),
+                     np.asarray(dbp, float))
+
+
+@dataclass(frozen=True, eq=False)
+class Segments:
+    """One evaluation of the switching-time equations: residual ``F`` (N + m), Jacobian
+    ``J`` (N + m, N + m + 1; the last column d/dp, physical units), the states at the
+    switches ``X`` (m + 1, N) and the product of the segments' exponentials
+    ``product`` (the monodromy from x_0, or its half with a mirror sequence)."""
+
+    F: np.ndarray
+    J: np.ndarray
+    X: np.ndarray
+    product: np.ndarray
+
+
+def segments(regions: RegionSet, sequence: SwitchingSequence, x0, tau, jacobian: bool = True) -> Segments:
+    """The switching-time equations (module docstring) at ``(x0, tau)``."""
+    flows = regions.flows
+    C = flows[0].C
+    m, N = sequence.m, C.size
+    sign = -1.0 if sequence.mirror else 1.0
+    L = regions.breakpoints[list(sequence.levels)]
+    dL = regions.dbreakpoints[list(sequence.levels)] if regions.dbreakpoints.size else np.zeros(m)
+    X = np.empty((m + 1, N))
+    X[0] = x0
+    P = np.eye(N)
+    D = np.zeros((N, m))                  # d x_k / d tau_j, j < k
+    dp = np.zeros(N)                      # d x_k / dp
+    J = np.zeros((N + m, N + m + 1))
+    F = np.empty(N + m)
+    F[0] = C @ x0 - L[0]
+    J[0, :N] = C
+    J[0, -1] = -dL[0]
+    for k, r in enumerate(sequence.regions):
+        fl = flows[r]
+        Ph = fl.transition(tau[k])
+        y = X[k] - fl.x_eq
+        X[k + 1] = fl.x_eq + Ph @ y
+        if jacobian:
+            dxe = regions.dx_eq[r]
+            dp = dxe - Ph @ dxe + fl.transition_derivative_times(tau[k], regions.dA_modal[r], y) + Ph @ dp
+            D[:, :k] = Ph @ D[:, :k]
+            D[:, k] = fl.field(X[k + 1])
+        P = Ph @ P
+        if k < m - 1:
+            F[k + 1] = C @ X[k + 1] - L[k + 1]
+            if jacobian:
+                J[k + 1, :N] = C @ P
+                J[k + 1, N:N + k + 1] = C @ D[:, :k + 1]
+                J[k + 1, -1] = C @ dp - dL[k + 1]
+    F[m:] = X[m] - sign * x0
+    if jacobian:
+        J[m:, :N] = P - sign * np.eye(N)
+        J[m:, N:N + m] = D
+        J[m:, -1] = dp
+    return Segments(F, J, X, P)
+
+
+@dataclass(frozen=True, eq=False)
+class SwitchingOrbit:
+    """A solution of the switching-time problem: its ``sequence``, the state ``x0`` at
+    the first switch, the ``durations``, the parameter ``value``, the states at the
+    switches ``X`` and the segments' ``product`` (see :class:`Segments`), the
+    ``regions`` (flows) it was solved with, and the final scaled residual."""
+
+    sequence: SwitchingSequence
+    x0: np.ndarray
+    durations: np.ndarray
+    value: float
+    X: np.ndarray
+    product: np.ndarray
+    regions: RegionSet
+    residual: float = 0.0
+
+    @property
+    def period(self) -> float:
+        return float(np.sum(self.durations)) * (2.0 if self.sequence.mirror else 1.0)
+
+
+class SwitchingProblem:
+    """The switching-time problem of ``family`` (model.piecewise.PiecewiseFamily: the
+    systems along one parameter) with one ``sequence``, posed for
+    :func:`~lco_continuation.continuation.continuation` in scaled unknowns
+    ``u = [x0 / x_scale, tau / t_scale]`` and ``p = value / p_scale``; residual rows
+    scaled by ``theta_scale`` (switching conditions) and ``x_scale`` (closing).
+    ``balance_scale``: the states' balancing scale for the eigendecompositions (it does
+    not change with the parameter). Region sets are cached by parameter value."""
+
+    def __init__(self, family, sequence: SwitchingSequence, x_scale, t_scale: float, p_scale: float,
+                 theta_scale: float, balance_scale=None, cache=None):
+        self.family, self.sequence = family, sequence
+        self.x_scale = np.asarray(x_scale, float)
+        self.t_scale, self.p_scale, self.theta_scale = float(t_scale), float(p_scale), float(theta_scale)
+        self.balance_scale = balance_scale
+        self._cache = cache if cache is not None else {}
+        N, m = self.x_scale.size, sequence.m
+        self._col = np.concatenate([self.x_scale, np.full(m, self.t_scale), [self.p_scale]])
+        self._row = np.concatenate([np.full(m, self.theta_scale), self.x_scale])
+        self.n = N + m
+
+    def with_sequence(self, sequence: SwitchingSequence) -> "SwitchingProblem":
+        """The same family and scales with another sequence (the region cache shared)."""
+        return SwitchingProblem(self.family, sequence, self.x_scale, self.t_scale, self.p_scale,
+                                self.theta_scale, self.balance_scale, self._cache)
+
+    def regions(self, value: float) -> RegionSet:
+        key = float(value)
+        rs = self._cache.get(key)
+        if rs is None:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            rs = self._cache[key] = region_set(self.family, key, self.balance_scale)
+        return rs
+
+    def pack(self, x0, tau, value):
+        """Scaled ``(u, p)`` of a state, durations and parameter value."""
+        return np.concatenate([np.asarray(x0, float), np.asarray(tau, float)]) / self._col[:-1], \
+            float(value) / self.p_scale
+
+    def unpack(self, u, p):
+        """``(x0, tau, value)`` from scaled unknowns."""
+        z = np.asarray(u, float) * self._col[:-1]
+        N = self.x_scale.size
+        return z[:N], z[N:], float(p) * self.p_scale
+
+    def evaluate(self, u, p, jacobian: bool = True) -> Segments:
+        x0, tau, value = self.unpack(u, p)
+        rs = self.regions(value)
+        if not rs.ok:
+            raise np.linalg.LinAlgError(f"closed-form region flow ill-conditioned at {value:.6g}")
+        return segments(rs, self.sequence, x0, tau, jacobian)
+
+    def _residual_and_jacobian(self, u, p):
+        with np.errstate(over="ignore", invalid="ignore"):
+            s = self.evaluate(u, p)
+        return s.F / self._row, s.J * self._col[None, :] / self._row[:, None]
+
+    def continuation_problem(self, name: str = "p") -> ContinuationProblem:
+        return ContinuationProblem(lambda u, p: self._residual_and_jacobian(u, p)[0],
+                                   lambda u, p: self._residual_and_jacobian(u, p)[1], self.n, name,
+                                   residual_and_jacobian=self._residual_and_jacobian,
+                                   parameter_scale=self.p_scale)
+
+    def orbit(self, u, p, residual: float = 0.0) -> SwitchingOrbit:
+        """The :class:`SwitchingOrbit` at scaled ``(u, p)``."""
+        x0, tau, value = self.unpack(u, p)
+        rs = self.regions(value)
+        s = segments(rs, self.sequence, x0, tau, jacobian=False)
+        return SwitchingOrbit(self.sequence, x0, tau, value, s.X, s.product, rs, float(residual))
+
+    def solve(self, x0, tau, value, options: Optional[ContinuationOptions] = None) -> Optional[SwitchingOrbit]:
+        """Newton at the fixed parameter ``value`` from ``(x0, tau)``; None if it does not
+        converge or a duration is not positive."""
+        opts = options or ContinuationOptions(newton_tol=1e-10, step_tol=1e-13, newton_max_iter=16)
+        u0, p0 = self.pack(x0, tau, value)
+        u, p, ok, res, _ = correct(self.continuation_problem(), u0, p0, opts)
+        if not ok:
+            return None
+        orb = self.orbit(u, p, res)
+        return orb if np.all(orb.durations > 0) else None
+
+
+def phase_zero_time(orbit: SwitchingOrbit) -> float:
+    """The time after the first switch at which theta's first harmonic is at its cosine
+    peak (the harmonic balance's phase zero), from the exact Fourier coefficient
+    c_1 = (2/T) int theta e^{-i omega t} dt: on each segment theta is a sum of
+    exponentials, so the integral is closed-form."""
+    seq, flows = orbit.sequence, orbit.regions.flows
+    T = orbit.period
+    omega = 2 * np.pi / T
+    c1, t = 0j, 0.0
+    for k, r in enumerate(seq.regions):
+        fl, tau = flows[r], float(orbit.durations[k])
+        w = fl.weights(orbit.X[k])
+        z = fl.lam - 1j * omega
+        seg = np.sum(w * np.expm1(z * tau) / z) + fl.theta_eq * np.expm1(-1j * omega * tau) / (-1j * omega)
+        c1 += np.exp(-1j * omega * t) * seg
+        t += tau
+    if seq.mirror:
+        c1 *= 2.0                  # the second half contributes the same
+    return float((-np.angle(c1)) % (2 * np.pi) / omega)
+
+
+def state_at(orbit: SwitchingOrbit, t: float) -> np.ndarray:
+    """The state ``t`` seconds after the first switch (0 <= t < period)."""
+    seq, flows = orbit.sequence, orbit.regions.flows
+    x, sign, left = orbit.x0.copy(), 1.0, float(t)
+    for lap in range(2 if seq.mirror else 1):
+        for k, r in enumerate(seq.regions):
+            tau = float(orbit.durations[k])
+            if left <= tau:
+                return sign * flows[r].advance(orbit.X[k], left)
+            left -= tau
+        sign = -1.0
+    return orbit.x0.copy()
