@@ -20,6 +20,7 @@ from typing import Callable, Dict, Iterable, Optional, Tuple
 
 from . import __version__
 from .cases import CaseSpec
+from .cases.cost import check_cost
 from .store import RunDirectory
 
 STAGES = ("modes", "aero", "rfa", "flutter", "branches", "simulate", "map", "report")
@@ -156,7 +157,10 @@ def _implementation(case: CaseSpec, stage: str):
 
 def run_case(case: CaseSpec, out_dir, only=None, workers=None, scheduler=None,
              quiet=False, log=print) -> dict:
-    """Run the stages of ``case`` into ``out_dir``; return the results dictionary."""
+    """Run the stages of ``case`` into ``out_dir``; return the results dictionary.
+    Raises :class:`~lco_continuation.cases.CaseError` before any work when the case
+    exceeds its ``limits``."""
+    check_cost(case)
     stages = resolve(only)
     out = RunDirectory(out_dir)
     out.path.mkdir(parents=True, exist_ok=True)

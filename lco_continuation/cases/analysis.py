@@ -18,15 +18,10 @@ class Hinge(Section):
 
 
 class SpeedRange(Range):
-    start: PositiveFloat = Field(description="m/s")
-    stop: PositiveFloat = Field(description="m/s")
-    step: PositiveFloat = Field(description="m/s")
-
-    @model_validator(mode="after")
-    def _order(self):
-        if not self.stop >= self.start:
-            raise ValueError("stop must be at least start")
-        return self
+    start: PositiveFloat = Field(description="m/s, the first value")
+    stop: PositiveFloat = Field(description="m/s, the last value when the steps reach it "
+                                            "exactly, never exceeded; not below start")
+    step: PositiveFloat = Field(description="m/s, at most stop - start (unless start = stop)")
 
 
 class Flight(Section):
@@ -91,9 +86,15 @@ class RFA(Section):
 
 
 class StiffnessSweep(Section):
-    start: PositiveFloat = Field(1.0, description="N m/rad")
-    stop: PositiveFloat = Field(1e4, description="N m/rad")
+    start: PositiveFloat = Field(1.0, description="N m/rad, the first value")
+    stop: PositiveFloat = Field(1e4, description="N m/rad, the last value; greater than start")
     count: PositiveInt = Field(60, ge=2, description="log-spaced values")
+
+    @model_validator(mode="after")
+    def _order(self):
+        if not self.stop > self.start:
+            raise ValueError(f"stop ({self.stop:g}) must be greater than start ({self.start:g})")
+        return self
 
 
 class Flutter(Section):
@@ -112,8 +113,15 @@ class Branches(Section):
     parameter_range: Optional[List[float]] = Field(
         None, min_length=2, max_length=2,
         description="[min, max] of a hinge-parameter continuation, in the case's units (freeplay in "
-                    "degrees; default: 0.1 to 2 times the case's value, stiffness_ratio 0 to 1)")
+                    "degrees; default: 0.1 to 2 times the case's value, stiffness_ratio 0 to 1); min < max")
     floquet: bool = Field(True, description="exact periodic orbit and Floquet multipliers at every point")
+
+    @model_validator(mode="after")
+    def _range(self):
+        r = self.parameter_range
+        if r is not None and not r[0] < r[1]:
+            raise ValueError(f"parameter_range: expected [min, max] with min < max, got {r}")
+        return self
 
 
 class Simulation(Section):

@@ -3,32 +3,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import re
-
-import yaml
 from pydantic import ValidationError
 
+from .cost import check_cost
+from .errors import CaseError, excerpt
+from .yaml_reader import _CaseLoader, read_yaml  # noqa: F401 (_CaseLoader: used by tests)
 from .schema import CaseSpec
 
-
-class _CaseLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with YAML 1.2 floats: ``72e9`` and ``1.0e9`` are numbers
-    (YAML 1.1 reads an exponent without a sign or without a dot as text)."""
-
-
-_FLOAT = re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-    |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""", re.X)
-_CaseLoader.yaml_implicit_resolvers = {
-    k: [(tag, rx) for tag, rx in v if tag != "tag:yaml.org,2002:float"]
-    for k, v in yaml.SafeLoader.yaml_implicit_resolvers.copy().items()}
-_CaseLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
-
-
-class CaseError(ValueError):
-    """Bad input: the message names the key path and what is expected."""
+#: bytes at most of a case file (the cases in cases/ have fewer than 4000)
+MAX_FILE_BYTES = 1 << 20
 
 
 def _path(loc) -> str:
@@ -54,7 +37,7 @@ def _message(err: ValidationError) -> str:
             msg = msg[len("Value error, "):]
         if "input" in e and e["type"] not in ("extra_forbidden", "missing") \
                 and not isinstance(e["input"], dict):
-            msg += f" (got {e['input']!r})"
+            msg += f" (got {excerpt(e['input'])})"
         lines.append(f"{path}: {msg}")
     return "\n".join(lines)
 
@@ -65,9 +48,11 @@ def parse_case(data, source: str = "<case>") -> CaseSpec:
         raise CaseError(f"{source}: (top level): expected a mapping of case keys, got "
                         f"{type(data).__name__}")
     try:
-        return CaseSpec.model_validate(data)
+        spec = CaseSpec.model_validate(data)
     except ValidationError as err:
         raise CaseError(f"{source}:\n{_message(err)}") from None
+    check_cost(spec, source)
+    return spec
 
 
 def load_case(path) -> CaseSpec:
@@ -75,12 +60,12 @@ def load_case(path) -> CaseSpec:
     p = Path(path)
     if not p.is_file():
         raise CaseError(f"{p}: case file not found")
+    size = p.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise CaseError(f"{p}: the case file has {size} bytes; a case file has at most "
+                        f"{MAX_FILE_BYTES} (a few thousand is usual)")
     try:
-        data = yaml.load(p.read_text(), Loader=_CaseLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise CaseError(f"{p}: broken YAML{where}: {getattr(exc, 'problem', exc)}") from None
+        text = p.read_text()
     except UnicodeDecodeError:
         raise CaseError(f"{p}: not a text file") from None
-    return parse_case(data, str(p))
+    return parse_case(read_yaml(text, str(p)), str(p))

@@ -8,6 +8,7 @@ from pydantic import Field, model_validator
 
 from ._base import Section
 from .analysis import RFA, Aero, Branches, Flight, Flutter, Hinge, ResponseMap, Simulation
+from .limits import Limits
 from .structure import TypicalSection, WingStructure
 
 
@@ -27,6 +28,8 @@ class CaseSpec(Section):
     branches: Branches = Field(default_factory=Branches, description="LCO branches (stage branches)")
     simulate: List[Simulation] = Field(default_factory=list, description="time responses (stage simulate)")
     map: Optional[ResponseMap] = Field(None, description="response map over speed and initial flap angle (stage map)")
+    limits: Limits = Field(default_factory=Limits, description="largest problem the case may ask for "
+                           "(checked before any work; raise a limit to allow a larger case)")
 
     @model_validator(mode="after")
     def _kind(self):

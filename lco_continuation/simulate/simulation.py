@@ -86,8 +86,13 @@ def theta_scale_of(hinge, theta0: float = 0.0) -> float:
     return abs(float(theta0)) or 1.0
 
 
+#: highest output sampling rate, Hz (the case's cost estimate bounds the samples of a
+#: response by it: cases.limits.MAX_SAMPLE_RATE_HZ, kept equal by a test)
+MAX_SAMPLE_RATE_HZ = 20000.0
+
+
 def sample_rate(flow: ExactFlow, samples_per_period: float = 16.0,
-                minimum: float = 400.0, maximum: float = 20000.0) -> float:
+                minimum: float = 400.0, maximum: float = MAX_SAMPLE_RATE_HZ) -> float:
     """Output sampling rate, Hz: ``samples_per_period`` per period of the highest
     damped frequency of the regions' linear systems (within [minimum, maximum])."""
     fmax = max(float(np.abs(np.linalg.eigvals(A).imag).max()) for A in flow.system.A) / (2 * np.pi)

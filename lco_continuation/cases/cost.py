@@ -1,0 +1,122 @@
+"""What a case will cost, estimated from the case alone before any work, and the check
+against its ``limits`` (cases/limits.py). Each estimate names the case keys that set it,
+so that a refusal tells the user what to change."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List
+
+from .errors import CaseError
+from .limits import MAX_SAMPLE_RATE_HZ
+
+GIB = 1024.0 ** 3
+#: memory of the interpreter and the libraries before any array, bytes
+BASE_MEMORY = 0.3 * GIB
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One estimated quantity: ``limit`` names the field of ``limits``, ``keys`` the
+    case keys that set it, ``what`` says what was counted."""
+
+    limit: str
+    value: float
+    keys: str
+    what: str
+
+
+def _fe_dofs(case) -> float:
+    """Plate DOFs (w, theta_x, theta_y per node) of the structured mesh, with the hinge
+    line's duplicated nodes."""
+    if case.structure is None:
+        return 3.0
+    m = case.structure.mesh
+    return 3.0 * (m.chordwise + 1) * (m.spanwise + 2)
+
+
+def _aero_boxes(case) -> float:
+    a = case.aero
+    if case.structure is None or a.method == "theodorsen":
+        return 0.0
+    chordwise = a.chordwise_boxes
+    if case.structure.control_surface is not None:
+        chordwise += a.control_surface_chordwise_boxes
+    return float(chordwise) * a.spanwise_boxes
+
+
+def _n_states(case) -> int:
+    """States of the aeroelastic model: xi', xi and the aerodynamic lags."""
+    n = case.structure.n_modes if case.structure is not None else 3
+    lags = case.rfa.n_lags * (n if case.rfa.method == "roger" else 1)
+    return 2 * n + lags
+
+
+def _samples(duration: float) -> float:
+    return duration * MAX_SAMPLE_RATE_HZ + 1.0
+
+
+def _responses(case) -> List[tuple]:
+    """(key, number of responses, samples of each) of the simulate and map stages."""
+    out = [(f"simulate.{i}.duration", 1.0, _samples(s.duration))
+           for i, s in enumerate(case.simulate)]
+    if case.map is not None:
+        n = float(case.map.speeds.count()) * len(case.map.theta0_over_delta)
+        out.append(("map.speeds, map.theta0_over_delta, map.duration", n,
+                    _samples(case.map.duration)))
+    return out
+
+
+def _memory(case) -> Estimate:
+    """Peak memory of the largest stage: the FE factorization (fill of a banded
+    matrix), the AIC table (with the GAF's copies) or one stored time response (states,
+    hinge angle and rate, with the plot's copies)."""
+    fe = 0.0
+    if case.structure is not None:
+        m = case.structure.mesh
+        band = 3.0 * (min(m.chordwise, m.spanwise) + 2)
+        fe = _fe_dofs(case) * (24.0 * band + 32.0 * case.structure.n_modes)
+    aic = 3 * 16.0 * _aero_boxes(case) ** 2 * len(case.aero.reduced_frequencies)
+    sim = max([24.0 * (_n_states(case) + 4) * _samples(s.duration) for s in case.simulate],
+              default=0.0)
+    parts = [(fe, "structure.mesh", "the FE factorization"),
+             (aic, "aero", "the AIC table"),
+             (sim, "simulate", "a stored time response")]
+    peak, keys, what = max(parts, key=lambda p: p[0])
+    return Estimate("memory_gib", (BASE_MEMORY + peak) / GIB, keys,
+                    f"expected peak memory (GiB, {what})")
+
+
+def estimate(case) -> List[Estimate]:
+    """Every estimate of ``case`` (a :class:`~lco_continuation.cases.CaseSpec`)."""
+    n_speeds = float(case.flight.speeds.count())
+    sweep = case.flutter.hinge_sweep.count if case.hinge is not None else 0
+    responses = _responses(case)
+    boxes = _aero_boxes(case)
+    biggest = max(responses, key=lambda r: r[1] * r[2], default=("simulate", 0, 0))[0]
+    return [
+        Estimate("fe_dofs", _fe_dofs(case), "structure.mesh", "finite-element degrees of freedom"),
+        Estimate("aero_boxes", boxes, "aero.chordwise_boxes, aero.control_surface_chordwise_"
+                 "boxes, aero.spanwise_boxes", "aerodynamic boxes"),
+        Estimate("aic_entries", boxes ** 2 * len(case.aero.reduced_frequencies),
+                 "aero (boxes and reduced_frequencies)", "AIC entries (boxes^2 x k)"),
+        Estimate("speeds", n_speeds, "flight.speeds", "flight speeds"),
+        Estimate("flutter_eigenproblems", (1.0 + sweep) * n_speeds,
+                 "flutter.hinge_sweep.count, flight.speeds", "flutter eigenproblems"),
+        Estimate("responses", sum(r[1] for r in responses),
+                 "map.speeds, map.theta0_over_delta" if case.map is not None else "simulate",
+                 "time responses"),
+        Estimate("time_samples", sum(r[1] * r[2] for r in responses), biggest,
+                 "time-response samples"),
+        _memory(case),
+    ]
+
+
+def check_cost(case, source: str = "<case>") -> None:
+    """Raise :class:`CaseError` naming every estimate of ``case`` above its limit."""
+    limits = case.limits
+    over = [e for e in estimate(case) if e.value > getattr(limits, e.limit)]
+    if over:
+        lines = [f"{e.keys}: {e.what}: about {e.value:.4g}, more than the limit "
+                 f"{getattr(limits, e.limit):.4g} (limits.{e.limit}; raise it in the case "
+                 f"file if this machine can take it)" for e in over]
+        raise CaseError(f"{source}:\n" + "\n".join(lines))
