@@ -20,6 +20,7 @@ from typing import Iterable, Optional, Union
 
 from .cases import CaseSpec, load_case, parse_case
 from .pipeline import STAGES, run_case
+from .preflight import check_out_dir, check_run_files, check_scheduler, scheduler_timeout
 
 __all__ = ["load_case", "parse_case", "run", "Run", "STAGES"]
 
@@ -49,8 +50,15 @@ class Run:
 def run(case: Union[CaseSpec, str, Path], out, only: Optional[Iterable[str]] = None,
         workers: Optional[int] = None, scheduler: Optional[str] = None,
         quiet: bool = True) -> Run:
-    """Run the stages of ``case`` (a CaseSpec or a path to a case file) into ``out``."""
+    """Run the stages of ``case`` (a CaseSpec or a path to a case file) into ``out``.
+    Bad input raises before any work: :class:`~lco_continuation.cases.CaseError` for the
+    case, :class:`~lco_continuation.preflight.RunArgumentError` for ``out`` or
+    ``scheduler`` (the checks of ``lco run``)."""
     spec = case if isinstance(case, CaseSpec) else load_case(case)
+    check_out_dir(out)
+    check_run_files(out)
+    if scheduler:
+        scheduler = check_scheduler(scheduler, scheduler_timeout())
     log = (lambda m: None) if quiet else print
     results = run_case(spec, out, only=list(only) if only else None, workers=workers,
                        scheduler=scheduler, quiet=quiet, log=log)

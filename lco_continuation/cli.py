@@ -4,8 +4,11 @@
             [--scheduler ADDRESS] [--quiet]
     lco check CASE.yaml
 
-Exit status: 0 done; 2 bad input (message names the key path, nothing written);
-1 anything else, with a message.
+Exit status: 0 done; 2 bad input (message names the key path, nothing written): a
+case file that does not validate or exceeds its ``limits``, and run arguments that
+cannot work (checked before the first stage: ``--out`` writable and its run files
+readable, ``--scheduler`` reachable within ``LCO_SCHEDULER_TIMEOUT`` s, default 10, and
+with a worker); 1 anything else, with a message.
 """
 from __future__ import annotations
 
@@ -44,6 +47,36 @@ def _bad_input(msg: str) -> int:
     return 2
 
 
+#: local worker processes at most per CPU (``--workers``)
+WORKERS_PER_CPU = 4
+
+
+def _run_arguments(args):
+    """The checks of ``lco run``'s arguments made before any work: return
+    (stages or None, an error message or None)."""
+    from .pipeline import resolve
+    from .preflight import (RunArgumentError, check_out_dir, check_run_files, check_scheduler,
+                            scheduler_timeout)
+    only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
+    try:
+        resolve(only)
+    except ValueError as e:
+        return None, f"--only: {e}"
+    max_workers = WORKERS_PER_CPU * (os.cpu_count() or 1)
+    if args.workers is not None and not 1 <= args.workers <= max_workers:
+        return None, f"--workers: expected a whole number from 1 to {max_workers} (got {args.workers})"
+    if args.workers is not None and args.scheduler:
+        return None, "--workers and --scheduler: give one or the other"
+    try:
+        check_out_dir(args.out)
+        check_run_files(args.out)
+        if args.scheduler:
+            args.scheduler = check_scheduler(args.scheduler, scheduler_timeout())
+    except RunArgumentError as e:
+        return None, str(e)
+    return only, None
+
+
 def main(argv=None) -> int:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     os.environ.setdefault("MKL_NUM_THREADS", "1")
@@ -52,7 +85,7 @@ def main(argv=None) -> int:
     except SystemExit as e:
         return int(e.code or 0)
     from .cases import CaseError, load_case
-    from .pipeline import StageFailure, resolve, run_case
+    from .pipeline import StageFailure, run_case
     try:
         case = load_case(args.case)
     except CaseError as e:
@@ -60,17 +93,9 @@ def main(argv=None) -> int:
     if args.command == "check":
         print(f"{args.case}: valid case '{case.name}' ({case.model})")
         return 0
-    only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
-    try:
-        resolve(only)
-    except ValueError as e:
-        return _bad_input(f"--only: {e}")
-    if args.workers is not None and args.workers < 1:
-        return _bad_input("--workers: expected a positive whole number")
-    if args.workers is not None and args.scheduler:
-        return _bad_input("--workers and --scheduler: give one or the other")
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
-        return _bad_input(f"--out: {args.out} exists and is not a directory")
+    only, problem = _run_arguments(args)
+    if problem:
+        return _bad_input(problem)
     log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
     try:
         run_case(case, args.out, only=only, workers=args.workers, scheduler=args.scheduler,
