@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable, Optional, Sequence
@@ -153,7 +154,6 @@ def response_map(model, hinge, speeds, theta0_over_delta, duration: float, *,
     ``cache_dir``: resumable row cache; ``progress(iterable, total=, desc=)``: a
     progress-bar wrapper; ``branches``: results.json ``branches`` to label LCOs;
     ``theta_ref`` rad: the angle theta0_over_delta multiplies (default: delta)."""
-    import time
     t_start = time.perf_counter()
     speeds = np.asarray(speeds, float)
     th0 = [float(v) for v in theta0_over_delta]
@@ -179,8 +179,14 @@ def response_map(model, hinge, speeds, theta0_over_delta, duration: float, *,
             _write_cache(cache / f"{keys[i]}.json", row)
 
     if todo and (workers or scheduler):
-        _run_distributed(model, hinge, speeds, th0, duration, fs, options, theta_ref, todo,
-                         workers, scheduler, wrap, done)
+        try:
+            _run_distributed(model, hinge, speeds, th0, duration, fs, options, theta_ref, todo,
+                             workers, scheduler, wrap, done)
+        except WorkersLost as e:
+            kept = len(rows)
+            raise WorkersLost(f"{e.why}: {kept} of {speeds.size} map rows are done"
+                              + (f" and kept in {cache}, rerun with a worker to complete"
+                                 if cache is not None else ""), kept, speeds.size) from None
     else:
         for i in wrap(todo, total=len(todo), desc="map"):
             done(i, map_row(model, hinge, speeds[i], th0, duration, fs, options, theta_ref))
@@ -218,12 +224,75 @@ def response_map(model, hinge, speeds, theta0_over_delta, duration: float, *,
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 
 
+#: seconds a distributed map waits with no worker in the cluster before it gives up
+NO_WORKER_TIMEOUT = 15.0
+#: seconds between two looks at the cluster while no row finishes
+POLL_INTERVAL = 0.5
+
+
+class WorkersLost(RuntimeError):
+    """The distributed cluster lost every worker (or the scheduler) before the map was
+    done. ``finished`` rows were done (and cached) out of ``total``."""
+
+    def __init__(self, why: str, finished: int, total: int):
+        super().__init__(why)
+        self.why, self.finished, self.total = why, finished, total
+
+
+def _workers(client) -> int:
+    """Workers the scheduler knows now (0 when the scheduler cannot be asked)."""
+    try:
+        return len(client.nthreads())
+    except (OSError, TimeoutError):
+        return 0
+
+
+def _cancelled_error():
+    """The exception ``distributed.wait`` raises when a future was cancelled."""
+    try:
+        from distributed.client import FuturesCancelledError
+        return FuturesCancelledError
+    except ImportError:          # older distributed: cancelled futures end the wait quietly
+        from asyncio import CancelledError
+        return CancelledError
+
+
+def _finished(client, futures, no_worker_timeout: float):
+    """Yield the futures as they finish; raise :class:`WorkersLost` when the cluster has
+    had no worker for ``no_worker_timeout`` s, or a row was cancelled (its inputs lost
+    with the workers that held them)."""
+    from distributed import wait
+    cancelled_error = _cancelled_error()
+    pending, count, alone_since = set(futures), 0, None
+    while pending:
+        try:
+            wait(list(pending), timeout=POLL_INTERVAL, return_when="FIRST_COMPLETED")
+        except (TimeoutError, cancelled_error):
+            pass
+        ready = sorted((f for f in pending if f.status != "pending"), key=futures.get)
+        pending.difference_update(ready)
+        for fut in ready:
+            if fut.status != "cancelled":
+                count += 1
+                yield fut
+        if any(f.status == "cancelled" for f in ready):
+            raise WorkersLost("a map row was cancelled by the scheduler (the workers that "
+                              "held its inputs went away)", count, len(futures))
+        if ready or _workers(client) > 0:
+            alone_since = None
+        elif alone_since is None:
+            alone_since = time.monotonic()
+        elif time.monotonic() - alone_since > no_worker_timeout:
+            raise WorkersLost(f"the cluster has had no worker for {no_worker_timeout:g} s",
+                              count, len(futures))
+
+
 def _run_distributed(model, hinge, speeds, th0, duration, fs, options, theta_ref, todo,
-                     workers, scheduler, wrap, done):
-    from distributed import Client, LocalCluster, as_completed
+                     workers, scheduler, wrap, done, no_worker_timeout=NO_WORKER_TIMEOUT):
+    from distributed import Client, LocalCluster
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        client = Client(scheduler, timeout=10)
     else:
         cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None, env=WORKER_ENV)
@@ -232,7 +301,8 @@ def _run_distributed(model, hinge, speeds, th0, duration, fs, options, theta_ref
         [m_f] = client.scatter([model], broadcast=True)
         futures = {client.submit(map_row, m_f, hinge, float(speeds[i]), th0, duration, fs,
                                  options, theta_ref, pure=False): i for i in todo}
-        for fut in wrap(as_completed(futures), total=len(futures), desc="map"):
+        for fut in wrap(_finished(client, futures, no_worker_timeout), total=len(futures),
+                        desc="map"):
             done(futures[fut], fut.result())
     finally:
         client.close()

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..simulate.classify import classify, match_branch
 from ..simulate.exact import ExactFlow
-from ..simulate.maps import response_map
+from ..simulate.maps import WorkersLost, response_map
 from ..simulate.simulation import simulate
 from ..model.piecewise import piecewise_system
 
@@ -135,10 +135,14 @@ def run_map(ctx) -> Optional[dict]:
     delta, unit = _delta(case)
     speeds = spec.speeds.values()
     th0 = [float(v) for v in spec.theta0_over_delta]
-    result = response_map(model, hinge, speeds, th0, spec.duration, workers=ctx.workers,
-                          scheduler=ctx.scheduler, cache_dir=ctx.out / ".cache" / "map",
-                          progress=ctx.progress, branches=_branches(ctx), theta_ref=delta,
-                          log=ctx.log)
+    try:
+        result = response_map(model, hinge, speeds, th0, spec.duration, workers=ctx.workers,
+                              scheduler=ctx.scheduler, cache_dir=ctx.out / ".cache" / "map",
+                              progress=ctx.progress, branches=_branches(ctx), theta_ref=delta,
+                              log=ctx.log)
+    except WorkersLost as e:
+        from ..pipeline import StageFailure
+        raise StageFailure(f"map: {e}") from None
     ctx.out.savefig("map.png", result.plot())
     ctx.out.save_npz("map.npz", speeds=result.speeds, theta0_over_delta=np.asarray(th0, float),
                      theta_peak=result.theta_peak, frequency_hz=result.frequency_hz,
