@@ -10,8 +10,9 @@ from .errors import CaseError, excerpt
 from .yaml_reader import _CaseLoader, read_yaml  # noqa: F401 (_CaseLoader: used by tests)
 from .schema import CaseSpec
 
-#: bytes at most of a case file (the cases in cases/ have fewer than 4000)
-MAX_FILE_BYTES = 1 << 20
+#: bytes at most of a case file (the cases in cases/ have fewer than 4000; reading the
+#: largest allowed takes under a second)
+MAX_FILE_BYTES = 256 * 1024
 
 
 def _path(loc) -> str:

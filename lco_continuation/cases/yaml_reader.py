@@ -1,6 +1,6 @@
 """YAML text of a case file -> plain Python data, bounded before anything is built.
 
-PyYAML's safe loader with three changes: YAML 1.2 floats (``72e9`` is a number, YAML
+PyYAML's safe loader (libyaml's parser when PyYAML has it) with three changes: YAML 1.2 floats (``72e9`` is a number, YAML
 1.1 reads it as text); a key given twice in one mapping is refused, naming its key path
 and both lines (YAML leaves it undefined, PyYAML keeps the last); the node graph is
 measured before it is turned into Python objects, so that aliases expanding to more
@@ -23,7 +23,7 @@ MAX_VALUES = 100_000
 MAX_DEPTH = 32
 
 
-class _CaseLoader(yaml.SafeLoader):
+class _CaseLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """PyYAML's safe loader with YAML 1.2 floats: ``72e9`` and ``1.0e9`` are numbers
     (YAML 1.1 reads an exponent without a sign or without a dot as text)."""
 
@@ -91,8 +91,8 @@ class _Measure:
         for child, child_path in self.children(node, path):
             total += self.walk(child, child_path)
             if total > MAX_VALUES:
-                self.fail(path, f"YAML aliases expand to more than {MAX_VALUES} values (line "
-                                f"{_line(node)}); a case file holds a few hundred")
+                self.fail(path, f"holds more than {MAX_VALUES} values with its YAML aliases "
+                                f"expanded (line {_line(node)}); a case file holds a few hundred")
         self.active.discard(id(node))
         self.size[id(node)] = total
         return total

@@ -1,5 +1,6 @@
-"""Bad input: each malformed case exits with status 2, names the key path, writes nothing
-(issue 7, acceptance 2; issue 2, acceptance 4). Run through the real CLI entry point."""
+"""Bad input: each malformed case (each a different fault) exits with status 2 from both
+``lco check`` and ``lco run``, the message names the key path, there is no traceback
+and nothing is written. Run through the real CLI entry point."""
 import copy
 
 import pytest
@@ -84,6 +85,26 @@ VARIANTS = [
     ("rfa_positive_root", _set("rfa", {"n_lags": 1, "lag_roots": [0.3]}), "rfa"),
     ("theodorsen_on_wing", _set("aero", {"method": "theodorsen"}), "aero.method"),
     ("bad_name", _set("name", "two words"), "name"),
+    # ranges: stop is the last value; start > stop and a step beyond the range are errors
+    ("flight_step_beyond_range", _set("flight.speeds.step", 500.0), "flight.speeds: step (500) is larger"),
+    ("map_reversed", _set("map.speeds", {"start": 100.0, "stop": 20.0, "step": 10.0}), "map.speeds: start (100) must not exceed stop"),
+    ("map_step_beyond_range", _set("map.speeds.step", 90.0), "map.speeds: step (90) is larger"),
+    ("sweep_reversed", _set("flutter", {"hinge_sweep": {"start": 1e4, "stop": 1.0}}), "flutter.hinge_sweep: stop (1) must be greater"),
+    ("sweep_count_float", _set("flutter", {"hinge_sweep": {"count": 1e9}}), "flutter.hinge_sweep.count"),
+    ("parameter_range_reversed", _set("branches", {"parameter": "freeplay", "parameter_range": [2.0, 0.1]}), "branches: parameter_range: expected [min, max]"),
+    # sizes: estimated from the case, refused above the case's limits
+    ("mesh_huge", _set("structure.mesh", {"chordwise": 10000, "spanwise": 10000}), "structure.mesh: finite-element degrees of freedom: about 3.001e+08, more than the limit 6e+04 (limits.fe_dofs"),
+    ("boxes_huge", _set("aero", {"chordwise_boxes": 100000, "spanwise_boxes": 100000}), "limits.aero_boxes"),
+    ("aic_too_large", _set("aero", {"chordwise_boxes": 60, "control_surface_chordwise_boxes": 20, "spanwise_boxes": 60}), "aero (boxes and reduced_frequencies): AIC entries (boxes^2 x k): about 2.765e+08, more than the limit 5e+07 (limits.aic_entries"),
+    ("map_duration_huge", _set("map.duration", 1e12), "map.speeds, map.theta0_over_delta, map.duration: time-response samples: about 1.2e+17"),
+    ("map_step_tiny", _set("map.speeds.step", 1e-9), "map.speeds, map.theta0_over_delta: time responses: about 1.6e+11, more than the limit 2e+04 (limits.responses"),
+    ("flight_step_tiny", _set("flight.speeds.step", 1e-9), "flight.speeds: flight speeds: about 2.4e+11, more than the limit 1e+04 (limits.speeds"),
+    ("sweep_count_huge", _set("flutter", {"hinge_sweep": {"count": 1000000000}}), "flutter.hinge_sweep.count, flight.speeds: flutter eigenproblems: about 2.5e+10, more than the limit 1e+06"),
+    ("simulate_memory", _set("simulate.0.duration", 3000.0), "simulate: expected peak memory (GiB, a stored time response): about 37.85, more than the limit 8 (limits.memory_gib"),
+    ("map_too_many_responses", _set("map.theta0_over_delta", [0.001 * i for i in range(1, 7001)]), "map.speeds, map.theta0_over_delta: time responses: about 2.1e+04, more than the limit 2e+04"),
+    ("limits_unknown", _set("limits", {"fe_dof": 10}), "limits.fe_dof: unknown key"),
+    ("limits_zero", _set("limits", {"fe_dofs": 0}), "limits.fe_dofs"),
+    ("limits_below_case", _set("limits", {"speeds": 10}), "flight.speeds: flight speeds: about 25, more than the limit 10 (limits.speeds"),
 ]
 
 
@@ -102,6 +123,9 @@ def _check_rejected(capsys, tmp_path, case_path, must_contain):
     assert "Traceback" not in err
     assert not out.exists(), "bad input must write nothing"
     assert main(["check", str(case_path)]) == 2
+    err = capsys.readouterr().err
+    assert must_contain in err and "Traceback" not in err, err
+    assert len(err) < 2000, "the message quotes excerpts, not whole values"
 
 
 def test_base_case_is_valid(tmp_path):
@@ -115,14 +139,50 @@ def test_malformed_case(name, edit, must_contain, tmp_path, capsys):
     _check_rejected(capsys, tmp_path, _write(tmp_path, data), must_contain)
 
 
-@pytest.mark.parametrize("text, must_contain", [
-    ("name: x\nhinge: {stiffness: 3000\n", "broken YAML"),
-    ("- just\n- a list\n", "expected a mapping"),
-    ("", "expected a mapping"),
-    ("name: x\n\tflight: 1\n", "broken YAML"),
-])
-def test_broken_yaml(text, must_contain, tmp_path, capsys):
+def alias_bomb(levels=9, width=9) -> str:
+    """A "billion laughs" list, anchors and all (about ``width ** levels`` numbers)."""
+    items = ["&l0 [" + ", ".join(["1.0"] * width) + "]"]
+    items += [f"&l{i} [" + ", ".join([f"*l{i - 1}"] * width) + "]" for i in range(1, levels)]
+    return "[" + ", ".join(items) + "]"
+
+
+_BASE_TEXT = yaml.safe_dump(WING, sort_keys=False)
+
+TEXT_VARIANTS = [
+    ("broken_brace", "name: x\nhinge: {stiffness: 3000\n", "broken YAML at line"),
+    ("top_level_list", "- just\n- a list\n", "expected a mapping"),
+    ("empty_file", "", "expected a mapping"),
+    ("tab_indent", "name: x\n\tflight: 1\n", "broken YAML"),
+    ("duplicate_nested_key", _BASE_TEXT.replace("  freeplay_deg: 0.125\n", "  freeplay_deg: 0.125\n  freeplay_deg: 0.5\n"),
+     "hinge.freeplay_deg: duplicate key at line"),
+    ("duplicate_top_key", _BASE_TEXT + "name: second_name\n", "name: duplicate key at line"),
+    ("alias_bomb", _BASE_TEXT.replace("theta0_over_delta:\n  - 1.0\n  - 2.0\n", f"theta0_over_delta: {alias_bomb()}\n"),
+     "map.theta0_over_delta.5: holds more than 100000 values with its YAML aliases expanded"),
+    ("too_many_values", _BASE_TEXT + "extra: [" + ",".join(["1"] * 100001) + "]\n", "extra: holds more than 100000 values"),
+    ("recursive_alias", _BASE_TEXT + "colours: &c [1, *c]\n", "colours.1: recursive YAML alias"),
+    ("nested_too_deep", _BASE_TEXT + "deep: " + "[" * 40 + "]" * 40 + "\n", "nested more than 32 levels deep"),
+    ("file_too_large", _BASE_TEXT + "#" * (256 * 1024) + "\n", "bytes; a case file has at most 262144"),
+]
+
+
+@pytest.mark.parametrize("text, must_contain", [v[1:] for v in TEXT_VARIANTS], ids=[v[0] for v in TEXT_VARIANTS])
+def test_malformed_yaml(text, must_contain, tmp_path, capsys):
     _check_rejected(capsys, tmp_path, _write(tmp_path, None, text), must_contain)
+
+
+def test_not_text(tmp_path, capsys):
+    p = tmp_path / "case.yaml"
+    p.write_bytes(b"name: \xff\xfe\x00x\n")
+    _check_rejected(capsys, tmp_path, p, "not a text file")
+
+
+def test_every_fault_is_different():
+    """The malformed cases above are each a different fault: at least 40, no repeats."""
+    ids = [v[0] for v in VARIANTS] + [v[0] for v in TEXT_VARIANTS]
+    assert len(ids) == len(set(ids)) >= 40
+    edits = [repr(v[1].__closure__[0].cell_contents) + repr(v[1].__closure__[1].cell_contents)
+             for v in VARIANTS]
+    assert len(set(edits)) == len(edits)
 
 
 def test_missing_file(tmp_path, capsys):
@@ -135,6 +195,8 @@ def test_bad_arguments(tmp_path, capsys):
     assert main(["run", str(case), "--out", str(out), "--only", "flutterr"]) == 2
     assert "--only" in capsys.readouterr().err
     assert main(["run", str(case), "--out", str(out), "--workers", "0"]) == 2
+    assert main(["run", str(case), "--out", str(out), "--workers", "100000"]) == 2
+    assert "--workers: expected a whole number from 1 to" in capsys.readouterr().err
     assert main(["run", str(case)]) == 2          # --out missing
     assert main(["frobnicate"]) == 2
     assert not out.exists()
