@@ -1,0 +1,103 @@
+"""The case-file reader is bounded: a YAML alias bomb ("billion laughs", 9^9 values under
+a known key) is refused by ``lco check`` quickly and in little memory, measured on the
+child process; duplicate keys are refused with both lines; values in messages are cut."""
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import pytest
+
+from lco_continuation.cases import CaseError
+from lco_continuation.cases.errors import EXCERPT_CHARS, excerpt
+from lco_continuation.cases.yaml_reader import read_yaml
+
+CASE = """name: bomb
+model: typical_section
+hinge: {{stiffness: 2.0, freeplay_deg: 1.0}}
+flight: {{mach: 0.0, density: 1.2, speeds: {{start: 2.0, stop: 20.0, step: 1.0}}}}
+aero: {{method: theodorsen}}
+map:
+  speeds: {{start: 4.0, stop: 8.0, step: 2.0}}
+  theta0_over_delta: {values}
+"""
+
+
+def _bomb(levels=9, width=9) -> str:
+    items = ["&l0 [" + ", ".join(["1.0"] * width) + "]"]
+    items += [f"&l{i} [" + ", ".join([f"*l{i - 1}"] * width) + "]" for i in range(1, levels)]
+    return "[" + ", ".join(items) + "]"
+
+
+def _run_measured(args):
+    """(exit status, stderr, wall time s, peak resident memory MB) of a child process."""
+    t0 = time.perf_counter()
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    err = p.stderr.read().decode()
+    p.stdout.close()
+    p.stderr.close()
+    p.returncode = os.waitstatus_to_exitcode(status)
+    return p.returncode, err, wall, usage.ru_maxrss / 1024.0   # ru_maxrss: KiB on Linux
+
+
+def test_alias_bomb_is_refused_fast_and_small(tmp_path):
+    path = tmp_path / "bomb.yaml"
+    path.write_text(CASE.format(values=_bomb()))
+    rc, err, wall, rss_mb = _run_measured([sys.executable, "-m", "lco_continuation", "check", str(path)])
+    assert rc == 2, err
+    assert "map.theta0_over_delta" in err and "more than 100000 values" in err, err
+    assert "Traceback" not in err and len(err) < 500
+    assert wall < 2.0, f"{wall:.2f} s"
+    assert rss_mb < 200.0, f"{rss_mb:.0f} MB"
+
+
+def test_the_same_case_without_the_bomb_is_valid(tmp_path):
+    """The bomb test's case is refused for its bomb alone."""
+    path = tmp_path / "case.yaml"
+    path.write_text(CASE.format(values="[1.0, 2.0]"))
+    rc, err, _, _ = _run_measured([sys.executable, "-m", "lco_continuation", "check", str(path)])
+    assert rc == 0, err
+
+
+def test_duplicate_key_names_path_and_lines():
+    text = "hinge:\n  stiffness: 1.0\n  freeplay_deg: 0.1\n  freeplay_deg: 0.2\n"
+    with pytest.raises(CaseError, match=r"c.yaml: hinge.freeplay_deg: duplicate key at line 4 "
+                                        r"\(first at line 3\)"):
+        read_yaml(text, "c.yaml")
+
+
+def test_same_key_in_different_mappings_is_fine():
+    data = read_yaml("a: {start: 1, stop: 2}\nb: {start: 3, stop: 4}\n", "c.yaml")
+    assert data == {"a": {"start": 1, "stop": 2}, "b": {"start": 3, "stop": 4}}
+
+
+def test_merge_keys_are_not_duplicates():
+    data = read_yaml("base: &b {start: 1, stop: 2}\nr: {<<: *b, stop: 5}\n", "c.yaml")
+    assert data["r"] == {"start": 1, "stop": 5}
+
+
+def test_shared_aliases_within_the_bound_are_read():
+    data = read_yaml("a: &a [1, 2, 3]\nb: [*a, *a]\n", "c.yaml")
+    assert data["b"] == [[1, 2, 3], [1, 2, 3]]
+
+
+def test_excerpt_of_a_huge_nested_value_is_short():
+    inner = [1.0] * 9
+    for _ in range(8):
+        inner = [inner] * 9          # 9^9 numbers by reference: repr() would never end
+    t0 = time.perf_counter()
+    text = excerpt(inner)
+    assert time.perf_counter() - t0 < 0.1
+    assert len(text) <= EXCERPT_CHARS and text.startswith("[[")
+
+
+def test_resource_module_measures_children():
+    """ru_maxrss of a child that allocates 300 MB is seen as such (the bomb test's
+    memory bound is a real measurement)."""
+    rc, err, _, rss_mb = _run_measured([sys.executable, "-c", "b = bytearray(300 * 2**20); b[::4096] = b'x' * len(b[::4096])"])
+    assert rc == 0, err
+    assert rss_mb > 290
+    assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0 > 290
