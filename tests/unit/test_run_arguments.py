@@ -112,7 +112,7 @@ def test_scheduler_without_workers(tmp_path, capsys, monkeypatch):
     from distributed import LocalCluster
     monkeypatch.setenv("LCO_SCHEDULER_TIMEOUT", "1")
     with LocalCluster(n_workers=0, processes=False, protocol="tcp://", host="127.0.0.1",
-                      dashboard_address=None) as cluster:
+                      dashboard_address="127.0.0.1:0") as cluster:
         t0 = time.perf_counter()
         _refused(capsys, ["--scheduler", cluster.scheduler_address],
                  f"--scheduler: the scheduler at {cluster.scheduler_address} has no worker "
