@@ -1,6 +1,8 @@
 """The case-file reader is bounded: a YAML alias bomb ("billion laughs", 9^9 values under
 a known key) is refused by ``lco check`` quickly and in little memory, measured on the
-child process; duplicate keys are refused with both lines; values in messages are cut."""
+child process (its CPU time and peak resident memory from getrusage; the wall time is
+bounded loosely, as the machine is shared); duplicate keys are refused with both lines;
+values in messages are cut."""
 import os
 import resource
 import subprocess
@@ -31,34 +33,37 @@ def _bomb(levels=9, width=9) -> str:
 
 
 def _run_measured(args):
-    """(exit status, stderr, wall time s, peak resident memory MB) of a child process."""
+    """(exit status, stderr, wall time s, CPU time s, peak resident memory MB) of a
+    child process, from os.wait4's resource usage."""
     t0 = time.perf_counter()
-    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    err = p.stderr.read().decode()          # the message is short: no pipe deadlock
     _, status, usage = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
-    err = p.stderr.read().decode()
-    p.stdout.close()
     p.stderr.close()
     p.returncode = os.waitstatus_to_exitcode(status)
-    return p.returncode, err, wall, usage.ru_maxrss / 1024.0   # ru_maxrss: KiB on Linux
+    cpu = usage.ru_utime + usage.ru_stime
+    return p.returncode, err, wall, cpu, usage.ru_maxrss / 1024.0   # ru_maxrss: KiB on Linux
 
 
 def test_alias_bomb_is_refused_fast_and_small(tmp_path):
     path = tmp_path / "bomb.yaml"
     path.write_text(CASE.format(values=_bomb()))
-    rc, err, wall, rss_mb = _run_measured([sys.executable, "-m", "lco_continuation", "check", str(path)])
+    rc, err, wall, cpu, rss_mb = _run_measured([sys.executable, "-m", "lco_continuation",
+                                                "check", str(path)])
     assert rc == 2, err
     assert "map.theta0_over_delta" in err and "more than 100000 values" in err, err
     assert "Traceback" not in err and len(err) < 500
-    assert wall < 2.0, f"{wall:.2f} s"
+    assert cpu < 2.0, f"{cpu:.2f} s of CPU"
     assert rss_mb < 200.0, f"{rss_mb:.0f} MB"
+    assert wall < 10.0, f"{wall:.2f} s"
 
 
 def test_the_same_case_without_the_bomb_is_valid(tmp_path):
     """The bomb test's case is refused for its bomb alone."""
     path = tmp_path / "case.yaml"
     path.write_text(CASE.format(values="[1.0, 2.0]"))
-    rc, err, _, _ = _run_measured([sys.executable, "-m", "lco_continuation", "check", str(path)])
+    rc, err, _, _, _ = _run_measured([sys.executable, "-m", "lco_continuation", "check", str(path)])
     assert rc == 0, err
 
 
@@ -95,9 +100,11 @@ def test_excerpt_of_a_huge_nested_value_is_short():
 
 
 def test_resource_module_measures_children():
-    """ru_maxrss of a child that allocates 300 MB is seen as such (the bomb test's
-    memory bound is a real measurement)."""
-    rc, err, _, rss_mb = _run_measured([sys.executable, "-c", "b = bytearray(300 * 2**20); b[::4096] = b'x' * len(b[::4096])"])
+    """A child that holds 300 MB and spins for 0.5 s of CPU is measured as such (the bomb
+    test's bounds are real measurements)."""
+    rc, err, _, cpu, rss_mb = _run_measured(
+        [sys.executable, "-c", "import time\nb = bytearray(300 * 2**20)\nb[::4096] = b'x' * len(b[::4096])\n"
+         "t = time.process_time()\nwhile time.process_time() - t < 0.5: pass"])
     assert rc == 0, err
-    assert rss_mb > 290
+    assert rss_mb > 290 and cpu > 0.5
     assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0 > 290
