@@ -56,12 +56,14 @@ def _samples(duration: float) -> float:
 
 
 def _responses(case) -> List[tuple]:
-    """(key, number of responses, samples of each) of the simulate and map stages."""
-    out = [(f"simulate.{i}.duration", 1.0, _samples(s.duration))
+    """(key of the count, key of the samples, number of responses, samples of each) of
+    the simulate and map stages."""
+    out = [("simulate", f"simulate.{i}.duration", 1.0, _samples(s.duration))
            for i, s in enumerate(case.simulate)]
     if case.map is not None:
         n = float(case.map.speeds.count()) * len(case.map.theta0_over_delta)
-        out.append(("map.speeds, map.theta0_over_delta, map.duration", n,
+        out.append(("map.speeds, map.theta0_over_delta",
+                    "map.speeds, map.theta0_over_delta, map.duration", n,
                     _samples(case.map.duration)))
     return out
 
@@ -90,9 +92,10 @@ def estimate(case) -> List[Estimate]:
     """Every estimate of ``case`` (a :class:`~lco_continuation.cases.CaseSpec`)."""
     n_speeds = float(case.flight.speeds.count())
     sweep = case.flutter.hinge_sweep.count if case.hinge is not None else 0
-    responses = _responses(case)
+    responses = _responses(case) or [("simulate", "simulate", 0.0, 0.0)]
+    most = max(responses, key=lambda r: r[2])[0]
+    longest = max(responses, key=lambda r: r[2] * r[3])[1]
     boxes = _aero_boxes(case)
-    biggest = max(responses, key=lambda r: r[1] * r[2], default=("simulate", 0, 0))[0]
     return [
         Estimate("fe_dofs", _fe_dofs(case), "structure.mesh", "finite-element degrees of freedom"),
         Estimate("aero_boxes", boxes, "aero.chordwise_boxes, aero.control_surface_chordwise_"
@@ -102,10 +105,8 @@ def estimate(case) -> List[Estimate]:
         Estimate("speeds", n_speeds, "flight.speeds", "flight speeds"),
         Estimate("flutter_eigenproblems", (1.0 + sweep) * n_speeds,
                  "flutter.hinge_sweep.count, flight.speeds", "flutter eigenproblems"),
-        Estimate("responses", sum(r[1] for r in responses),
-                 "map.speeds, map.theta0_over_delta" if case.map is not None else "simulate",
-                 "time responses"),
-        Estimate("time_samples", sum(r[1] * r[2] for r in responses), biggest,
+        Estimate("responses", sum(r[2] for r in responses), most, "time responses"),
+        Estimate("time_samples", sum(r[2] * r[3] for r in responses), longest,
                  "time-response samples"),
         _memory(case),
     ]

@@ -100,6 +100,7 @@ VARIANTS = [
     ("map_step_tiny", _set("map.speeds.step", 1e-9), "map.speeds, map.theta0_over_delta: time responses: about 1.6e+11, more than the limit 2e+04 (limits.responses"),
     ("flight_step_tiny", _set("flight.speeds.step", 1e-9), "flight.speeds: flight speeds: about 2.4e+11, more than the limit 1e+04 (limits.speeds"),
     ("sweep_count_huge", _set("flutter", {"hinge_sweep": {"count": 1000000000}}), "flutter.hinge_sweep.count, flight.speeds: flutter eigenproblems: about 2.5e+10, more than the limit 1e+06"),
+    ("simulate_duration_huge", _set("simulate.0.duration", 1e12), "simulate.0.duration: time-response samples: about 2e+16, more than the limit 1e+08 (limits.time_samples"),
     ("simulate_memory", _set("simulate.0.duration", 3000.0), "simulate: expected peak memory (GiB, a stored time response): about 37.85, more than the limit 8 (limits.memory_gib"),
     ("map_too_many_responses", _set("map.theta0_over_delta", [0.001 * i for i in range(1, 7001)]), "map.speeds, map.theta0_over_delta: time responses: about 2.1e+04, more than the limit 2e+04"),
     ("limits_unknown", _set("limits", {"fe_dof": 10}), "limits.fe_dof: unknown key"),
