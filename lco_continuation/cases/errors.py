@@ -16,8 +16,12 @@ _SHORT.maxstring, _SHORT.maxother = 40, 40
 EXCERPT_CHARS = 80
 
 
+def cut(text: str, limit: int = 40) -> str:
+    """``text`` itself, or its start and "..." when longer than ``limit`` characters."""
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def excerpt(value) -> str:
     """A short repr of ``value`` for an error message: nested and long values are cut
     (``[[1, 2, ...], ...]``), never expanded in full, whatever their size."""
-    text = _SHORT.repr(value)
-    return text if len(text) <= EXCERPT_CHARS else text[:EXCERPT_CHARS - 3] + "..."
+    return cut(_SHORT.repr(value), EXCERPT_CHARS)

@@ -6,7 +6,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from .cost import check_cost
-from .errors import CaseError, excerpt
+from .errors import CaseError, cut, excerpt
 from .yaml_reader import _CaseLoader, read_yaml  # noqa: F401 (_CaseLoader: used by tests)
 from .schema import CaseSpec
 
@@ -23,7 +23,7 @@ def _path(loc) -> str:
         elif p in ("function-after", "function-before") or "[" in str(p):
             continue
         else:
-            parts.append(str(p))
+            parts.append(cut(str(p)))
     return ".".join(parts) or "(top level)"
 
 

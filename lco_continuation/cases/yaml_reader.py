@@ -14,7 +14,7 @@ import re
 import yaml
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
-from .errors import CaseError, excerpt
+from .errors import CaseError, cut
 
 #: values (scalars, lists, mappings) a case file may hold after alias expansion; the
 #: cases in cases/ hold fewer than 200
@@ -46,7 +46,12 @@ def _line(node) -> int:
 
 
 def _key_text(node) -> str:
-    return node.value if isinstance(node, ScalarNode) else excerpt(node)
+    """A mapping key as a key-path part: a scalar's text (cut when long), else what it is
+    (a list or mapping used as a key is not formatted: it may be an alias bomb)."""
+    if isinstance(node, ScalarNode):
+        return cut(node.value)
+    kind = "list" if isinstance(node, SequenceNode) else "mapping"
+    return f"({kind} key at line {_line(node)})"
 
 
 class _Measure:

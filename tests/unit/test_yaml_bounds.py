@@ -108,3 +108,21 @@ def test_resource_module_measures_children():
     assert rc == 0, err
     assert rss_mb > 290 and cpu > 0.5
     assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0 > 290
+
+
+def test_a_bomb_used_as_a_key_is_not_formatted():
+    """A list key made of aliases is refused by its line, never expanded."""
+    text = CASE.format(values="[1.0]") + f"? {_bomb(levels=5)}\n: 1\n"
+    t0 = time.perf_counter()
+    with pytest.raises(CaseError, match=r"c.yaml: broken YAML at line 9, column 3: found unhashable key"):
+        read_yaml(text, "c.yaml")
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_a_long_unknown_key_is_cut_in_the_message(tmp_path, capsys):
+    from lco_continuation.cli import main
+    path = tmp_path / "case.yaml"
+    path.write_text(CASE.format(values="[1.0]") + "k" * 1000 + ": 1\n")   # YAML: keys < 1024
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "kkk...: unknown key" in err and len(err) < 300
