@@ -30,6 +30,13 @@ def _jsonable(obj):
     return obj
 
 
+def _umask() -> int:
+    """The process's file-mode creation mask (read by setting it and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 @contextmanager
 def atomic_path(target: Path, suffix: str = ""):
     """Yield a temporary path beside ``target`` (hidden, ``.<name>.<random>.tmp`` plus
@@ -41,6 +48,9 @@ def atomic_path(target: Path, suffix: str = ""):
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp" + suffix,
                                dir=target.parent)
     os.close(fd)
+    # mkstemp creates the file readable by its owner only; the artifact gets the mode a
+    # plain open() would give it (0666 less the user's umask)
+    os.chmod(tmp, 0o666 & ~_umask())
     try:
         yield Path(tmp)
         os.replace(tmp, target)
