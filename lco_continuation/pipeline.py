@@ -11,7 +11,6 @@ import hashlib
 import importlib
 import json
 import platform
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +19,7 @@ from typing import Callable, Dict, Iterable, Optional, Tuple
 
 from . import __version__
 from .cases import CaseSpec
+from .progress import Console
 from .store import RunDirectory
 
 STAGES = ("modes", "aero", "rfa", "flutter", "branches", "simulate", "map", "report")
@@ -65,6 +65,15 @@ IMPLEMENTATION = {
 }
 
 
+@dataclass(frozen=True)
+class Sections:
+    """A stage's return when it fills more than its own section of results.json:
+    ``value`` is its section, ``extra`` further top-level sections by name."""
+
+    value: object
+    extra: Dict[str, object]
+
+
 class StageFailure(RuntimeError):
     """A stage could not complete (not bad input: exit status 1)."""
 
@@ -81,6 +90,9 @@ class StageContext:
     scheduler: Optional[str] = None
     quiet: bool = False
     log: Callable[[str], None] = field(default=lambda msg: None)
+    console: Optional[Console] = None
+    #: sets the note of the stage's progress line (e.g. the solver's current phase)
+    note: Callable[[str], None] = field(default=lambda text: None)
 
     def model(self):
         """The aeroelastic model of model.npz (after the rfa stage)."""
@@ -88,10 +100,9 @@ class StageContext:
         return AeroelasticModel.from_npz(self.out / "model.npz")
 
     def progress(self, iterable: Iterable, total: Optional[int] = None, desc: str = ""):
-        """A progress bar on stderr (none with --quiet)."""
-        from tqdm.auto import tqdm
-        return tqdm(iterable, total=total, desc=desc, disable=self.quiet, leave=False,
-                    file=sys.stderr)
+        """``iterable`` with progress on stderr (none with --quiet; progress.Console)."""
+        console = self.console or Console(quiet=self.quiet)
+        return console.bar(iterable, total=total, desc=desc)
 
 
 def resolve(only: Optional[Iterable[str]]) -> Tuple[str, ...]:
@@ -154,9 +165,17 @@ def _implementation(case: CaseSpec, stage: str):
     return getattr(importlib.import_module(mod), fn)
 
 
+#: file of the run directory that records what the last invocation did per stage
+RUN_RECORD = "run.json"
+
+
 def run_case(case: CaseSpec, out_dir, only=None, workers=None, scheduler=None,
-             quiet=False, log=print) -> dict:
-    """Run the stages of ``case`` into ``out_dir``; return the results dictionary."""
+             quiet=False, log=print, console: Optional[Console] = None) -> dict:
+    """Run the stages of ``case`` into ``out_dir``; return the results dictionary.
+    ``console`` shows progress (default: a progress.Console on stderr, silent if
+    ``quiet``); ``log`` takes the log lines. Which stages ran and which were reused,
+    with their times, is written to run.json (:data:`RUN_RECORD`)."""
+    console = console or Console(quiet=quiet)
     stages = resolve(only)
     out = RunDirectory(out_dir)
     out.path.mkdir(parents=True, exist_ok=True)
@@ -165,21 +184,29 @@ def run_case(case: CaseSpec, out_dir, only=None, workers=None, scheduler=None,
     if results.get("case") not in (None, case.name):
         results, done = {}, {}
     results.update({"schema_version": 1, "case": case.name})
+    record = _start_record(out, case, stages)
     memo: dict = {}
     for stage in stages:
         h = stage_hash(case, stage, memo)
         section = SECTION.get(stage, stage)
         if stage != "report" and done.get(stage) == h and section in results:
             log(f"[{stage}] unchanged inputs: reused")
+            record["stages"][stage]["action"] = "reused"
             continue
         t0 = time.perf_counter()
         log(f"[{stage}] running")
-        ctx = StageContext(case=case, out=out, results=MappingProxyType(dict(results)),
-                           workers=workers, scheduler=scheduler, quiet=quiet, log=log)
-        value = _implementation(case, stage)(ctx)
+        with console.activity(stage) as note:
+            ctx = StageContext(case=case, out=out, results=MappingProxyType(dict(results)),
+                               workers=workers, scheduler=scheduler, quiet=quiet, log=log,
+                               console=console, note=note)
+            value = _implementation(case, stage)(ctx)
+        if isinstance(value, Sections):
+            results.update(value.extra)
+            value = value.value
         if value is not None:
             results[section] = value
         done[stage] = h
+        record["stages"][stage] = {"action": "ran", "seconds": round(time.perf_counter() - t0, 3)}
         # stages below this one are stale now
         for later in STAGES[STAGES.index(stage) + 1:]:
             if stage in _all_needs(later):
@@ -187,8 +214,22 @@ def run_case(case: CaseSpec, out_dir, only=None, workers=None, scheduler=None,
         results["run"] = {"version": __version__, "python": platform.python_version()}
         out.write_json("results.json", results)
         out.write_json(".stages.json", done)
+        out.write_json(RUN_RECORD, record)
         log(f"[{stage}] done in {time.perf_counter() - t0:.1f} s")
+    out.write_json(RUN_RECORD, record)
     return results
+
+
+def _start_record(out: RunDirectory, case: CaseSpec, stages) -> dict:
+    """run.json at the start of an invocation: every stage of the previous record of
+    this case (its time is that of the run that computed it), marked ``not_run``; the
+    stages to run, marked ``pending`` until they run or are reused."""
+    previous = out.read_json(RUN_RECORD, default={}) or {}
+    prev = previous.get("stages", {}) if previous.get("case") == case.name else {}
+    entries = {s: {"action": "not_run", "seconds": e.get("seconds")} for s, e in prev.items()}
+    for s in stages:
+        entries[s] = {"action": "pending", "seconds": (prev.get(s) or {}).get("seconds")}
+    return {"case": case.name, "stages": {s: entries[s] for s in STAGES if s in entries}}
 
 
 def _all_needs(stage: str) -> set:

@@ -148,12 +148,12 @@ def run(ctx) -> list:
         summary["reason"] = "no control-surface hinge (clean wing): no hinge nonlinearity, no LCO branches"
         ctx.out.write_json("branches_summary.json", summary)
         ctx.log(f"[branches] {summary['reason']}")
-        return []
+        return _with_lowest([], None, (), 0.0, summary["reason"])
     if case.hinge.freeplay_deg == 0.0:
         summary["reason"] = "free-play 0: the hinge is linear, no LCO branches (see the flutter section)"
         ctx.out.write_json("branches_summary.json", summary)
         ctx.log(f"[branches] {summary['reason']}")
-        return []
+        return _with_lowest([], None, (), 0.0, summary["reason"])
     t0 = time.perf_counter()
     model = ctx.model()
     hinge = case.hinge_law()
@@ -240,7 +240,15 @@ def run(ctx) -> list:
     _plots(ctx, lcos, df if cfg.parameter == "speed" and cfg.method != "harmonic_balance" else None, case,
            flutter_speed if cfg.parameter == "speed" else None,
            ", ".join(str(h) for h in Hs) if Hs else str(H), artefact)
-    return sections
+    return _with_lowest(sections, lowest, artefact, float(speeds[0]), summary["reason"])
+
+
+def _with_lowest(sections, lowest, artefact, speed_start, reason):
+    """The stage's return: its results.json ``branches`` list and the top-level
+    ``lowest_lco_speed`` section (one figure, reporting.answers.lowest_lco_speed)."""
+    from ..pipeline import Sections
+    from ..reporting.answers import lowest_lco_speed
+    return Sections(sections, {"lowest_lco_speed": lowest_lco_speed(lowest, artefact, speed_start, reason)})
 
 
 def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS), invalid_speeds=()):
