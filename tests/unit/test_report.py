@@ -1,26 +1,88 @@
-"""report.html (stages/report.py): the branches section lists each branch with its H, its
-exact-orbit count and the balance's error, and the lowest LCO speed from
-branches_summary.json with its warning."""
+"""The report's pieces on small hand-made results (lco_continuation.reporting and
+stages/report.py): the lowest LCO speed as one figure and why, the family table's
+stability ranges, repeated special points counted once, numbers with units."""
 import json
 
+from lco_continuation.reporting import answers, units
+from lco_continuation.reporting.detail import _special_points
 from lco_continuation.stages.report import render
 
+WINDOWS = [[10.0, 56.72]]
 
-def test_branches_section_of_the_report(tmp_path):
-    pts = [{"speed": 100.0 + i, "frequency_hz": 15.0, "period": 1 / 15, "theta_peak": 0.0022,
-            "theta1": 0.0022, "stable": None if i == 2 else True,
-            "max_floquet_modulus": 0.9, "exact_orbit": i != 2} for i in range(4)]
-    results = {"case": "x", "branches": [
-        {"id": 1, "family": "DF 1", "method": "harmonic_balance", "harmonics": 27,
-         "status": "stopped: one end: entered the speed window 10-57.5 m/s ...", "points": pts,
-         "special_points": [{"type": "fold", "speed": 100.5}], "hb_theta_peak_error": 0.0099}]}
+
+def _per_branch(branch, speed, bound, fold=None, success=True):
+    return {"branch": branch, "speed": speed, "success": success, "status": "Solve_Succeeded",
+            "active_bound": bound, "continuation_fold": fold, "continuation_lowest_point": speed + 1}
+
+
+def test_lowest_speed_is_a_fold_where_ipopt_ends_on_one():
+    low = {"per_branch": [_per_branch(1, 141.37, None, 141.37), _per_branch(2, 198.7, None, 198.7)],
+           "tang_rule": {"speed": 33.9, "stiffness": 20.0}}
+    a = answers.lowest_lco_speed(low, WINDOWS, 10.0)
+    assert (a["speed"], a["branch"], a["kind"], a["determined"]) == (141.37, 1, "fold", True)
+    assert "fold" in a["reason"] and a["others"]["tang_rule"]["speed"] == 33.9
+
+
+def test_lowest_speed_at_the_valid_edge_is_a_bound():
+    low = {"per_branch": [_per_branch(1, 56.72, "speed_range"), _per_branch(3, 141.37, None, 141.37)]}
+    a = answers.lowest_lco_speed(low, WINDOWS, 10.0)
+    assert (a["speed"], a["kind"], a["determined"]) == (56.72, "valid_speed_edge", False)
+    assert "at most" in a["reason"] and "10.00–56.72 m/s" in a["reason"]
+    b = answers.lowest_lco_speed({"per_branch": [_per_branch(1, 10.0, "speed_range")]}, (), 10.0)
+    assert b["kind"] == "speed_range_start" and "flight.speeds" in b["reason"]
+
+
+def test_lowest_speed_falls_back_to_the_continuation_and_says_none():
+    a = answers.lowest_lco_speed({"per_branch": [_per_branch(2, 80.0, None, success=False)]})
+    assert (a["speed"], a["method"], a["kind"]) == (81.0, "continuation", "lowest_point")
+    n = answers.lowest_lco_speed(None, reason="free-play 0: the hinge is linear")
+    assert n["speed"] is None and n["reason"] == "free-play 0: the hinge is linear"
+
+
+def _branch(stable):
+    pts = [{"speed": 100.0 + i, "frequency_hz": 15.0 + 0.1 * i, "theta_peak": 0.002 * (1 + 0.1 * i),
+            "stable": s, "exact_orbit": i != 2} for i, s in enumerate(stable)]
+    return {"id": 1, "method": "harmonic_balance", "harmonics": 15, "points": pts,
+            "status": "completed", "special_points": []}
+
+
+def test_family_stability_ranges_are_merged():
+    res = {"branches": [_branch([True, True, False, True, True, None])]}
+    f = answers.families(res, 0.002)[0]
+    assert f["stable"] == [[100.0, 101.0], [103.0, 104.0]]
+    assert f["unstable"] == [[102.0, 102.0]] and f["undetermined"] == [[105.0, 105.0]]
+    assert f["exact_orbits"] == 5 and f["theta_peak_over_delta"][0] == 1.0
+    res = {"branches": [_branch([True] * 3 + [False] + [True] * 3)]}
+    # a gap of one point below 1 % of the span would merge; here it is 1/6 of the span
+    assert answers.families(res, 0.002)[0]["stable"] == [[100.0, 102.0], [104.0, 106.0]]
+
+
+def test_repeated_special_points_are_counted():
+    sps = [{"type": "neimark_sacker", "speed": 141.6}] * 3 + [{"type": "fold", "speed": 141.37}]
+    assert _special_points(sps) == "neimark-sacker at 141.6 m/s (3 points); fold at 141.4 m/s"
+
+
+def test_numbers_with_units():
+    assert units.quantity(275.70915, "m/s") == "275.7\u00a0m/s"
+    assert units.quantity(0.0021, "rad", 3) == "0.00210\u00a0rad"
+    assert units.quantity(None, "Hz") == "–"
+    assert units.percent(0.013819) == "1.38 %"
+    assert units.span(14.02, 14.49, "Hz", 3) == "14.0–14.5\u00a0Hz"
+    assert units.number(1.2e-7, 3) == "1.20e-07"
+
+
+def test_report_page_opens_with_the_answers(tmp_path):
+    res = {"case": "x", "flutter": {"speed": 275.709, "frequency_hz": 29.71, "method": "root locus",
+                                    "stiffness": 3000.0, "crosscheck": {"speed": 274.33, "frequency_hz": 30.1,
+                                                                        "method": "p-k"}},
+           "branches": [_branch([True, False, True])],
+           "lowest_lco_speed": answers.lowest_lco_speed(
+               {"per_branch": [_per_branch(1, 100.0, None, 100.0)]}, (), 10.0)}
     (tmp_path / "branches_summary.json").write_text(json.dumps({"lowest_lco_speed": {
-        "per_branch": [{"branch": 1, "speed": 100.5, "status": "Solve_Succeeded", "active_bound": None,
-                        "continuation_fold": 100.5, "relative_difference": 1e-10}],
-        "tang_rule": {"speed": 98.0, "stiffness": 20.0, "frequency_hz": 15.0},
         "artefact_warning": "branch(es) [1] end where they enter a speed window"}}))
-    t = render(results, {}, tmp_path)
-    assert "exact orbits" in t and "<td>3</td>" in t          # 3 of 4 points exact
-    assert "0.99 %" in t
-    assert "Lowest LCO speed" in t and "Tang's rule 98 m/s" in t
-    assert "artefact warning" in t and "end where they enter a speed window" in t
+    t = render(res, {"model": "wing", "hinge": {"stiffness": 3000.0, "freeplay_deg": 0.125}},
+               tmp_path, summary=json.loads((tmp_path / "branches_summary.json").read_text()))
+    first = t.index('id="flutter-speed"')
+    assert first < t.index('id="lowest-lco-speed"') < t.index('id="families"') < t.index('<h2 id="branches"')
+    assert "275.7\u00a0m/s" in t and "274.3\u00a0m/s" in t and "100.0\u00a0m/s" in t
+    assert "end where they enter a speed window" in t

@@ -4,22 +4,15 @@ harmonic-balance branch of the branches stage (exact periodic orbits by shooting
 1 % in theta_peak and in frequency, on a stable part of it; the two come from
 independent routes (time integration from an initial condition vs continuation of
 periodic solutions)."""
-from pathlib import Path
-
 import pytest
 
-from lco_continuation.cases import load_case
-from lco_continuation.pipeline import run_case
 from lco_continuation.simulate.classify import Response, match_branch
-
-CASE = Path(__file__).resolve().parents[2] / "cases" / "conner1997_typical_section.yaml"
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    out = tmp_path_factory.mktemp("section_map")
-    case = load_case(CASE)
-    return case, run_case(case, out, only=["branches", "map"], quiet=True, log=lambda m: None)
+def results(section_run):
+    case, _, res = section_run                # tests/conftest.py: the whole section run
+    return case, res
 
 
 def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False):
@@ -53,11 +46,9 @@ def test_map_lcos_lie_on_hb_branches(results):
 
 
 @pytest.fixture(scope="module")
-def wing_run(tmp_path_factory):
-    """cases/bae2004_wing_freeplay.yaml through the branches and map stages."""
-    out = tmp_path_factory.mktemp("wing_map")
-    wing = load_case(CASE.parent / "bae2004_wing_freeplay.yaml")
-    return wing, out, run_case(wing, out, only=["branches", "map"], quiet=True, log=lambda m: None)
+def wing_run(reference_wing_run):
+    """cases/bae2004_wing_freeplay.yaml, every stage (tests/conftest.py, shared)."""
+    return reference_wing_run
 
 
 def _artefact_windows(res):
