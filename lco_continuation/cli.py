@@ -1,11 +1,12 @@
-"""The ``lco`` command (shared/CONTRACT.md)::
+"""The ``lco`` command (docs/contract.md)::
 
     lco run CASE.yaml --out DIR [--only STAGE[,STAGE...]] [--workers N]
             [--scheduler ADDRESS] [--quiet]
     lco check CASE.yaml
 
 Exit status: 0 done; 2 bad input (message names the key path, nothing written);
-1 anything else, with a message.
+1 anything else, with a message. Log lines and progress go to stderr (none with
+--quiet); a finished run ends with the headline answers and the report's path on stdout.
 """
 from __future__ import annotations
 
@@ -71,10 +72,13 @@ def main(argv=None) -> int:
         return _bad_input("--workers and --scheduler: give one or the other")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         return _bad_input(f"--out: {args.out} exists and is not a directory")
-    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    from .progress import Console
+    from .reporting.closing import closing_lines
+    console = Console(quiet=args.quiet)
     try:
-        run_case(case, args.out, only=only, workers=args.workers, scheduler=args.scheduler,
-                 quiet=args.quiet, log=log)
+        results = run_case(case, args.out, only=only, workers=args.workers,
+                           scheduler=args.scheduler, quiet=args.quiet, log=console.log,
+                           console=console)
     except KeyboardInterrupt:
         sys.stderr.write("lco: interrupted; finished stages are kept, rerun to complete\n")
         return 130
@@ -86,4 +90,6 @@ def main(argv=None) -> int:
             raise
         sys.stderr.write(f"lco: error: {type(e).__name__}: {e}\n(set LCO_DEBUG=1 for a traceback)\n")
         return 1
+    sys.stderr.flush()
+    print("\n".join(closing_lines(results, args.out, case.freeplay_rad)), flush=True)
     return 0

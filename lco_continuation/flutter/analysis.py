@@ -105,12 +105,19 @@ class FlutterResult:
 
 def flutter_analysis(model, stiffness: float, speeds: Sequence[float],
                      sweep_stiffnesses: Optional[Sequence[float]] = None,
-                     tol: float = 1e-3, pk: bool = True) -> FlutterResult:
+                     tol: float = 1e-3, pk: bool = True, progress=None,
+                     note=lambda text: None) -> FlutterResult:
     """Root locus and p-k of ``model`` at hinge ``stiffness`` over ``speeds`` and, with
-    ``sweep_stiffnesses``, the hinge-stiffness sweep; crossings located to ``tol`` m/s."""
+    ``sweep_stiffnesses``, the hinge-stiffness sweep; crossings located to ``tol`` m/s.
+    ``progress`` wraps the sweep's stiffnesses (:func:`hinge_sweep`), ``note(text)`` is
+    told each step."""
+    note("root locus")
     rl = root_locus(model, stiffness, speeds, tol=tol)
+    note("p-k")
     p = pk_flutter(model, stiffness, speeds, tol=tol) if pk and model.Q is not None else None
-    sw = None if sweep_stiffnesses is None else hinge_sweep(model, sweep_stiffnesses, speeds, tol=tol)
+    note("hinge-stiffness sweep")
+    sw = None if sweep_stiffnesses is None else hinge_sweep(model, sweep_stiffnesses, speeds, tol=tol,
+                                                           progress=progress)
     return FlutterResult(root_locus=rl, pk=p, sweep=sw, stiffness=float(stiffness),
                          b_ref=model.b_ref,
                          k_max=None if model.k is None else float(np.max(model.k)))

@@ -89,13 +89,15 @@ class HingeSweep:
 
 
 def hinge_sweep(model, stiffnesses: Sequence[float], speeds: Sequence[float],
-                tol: float = 1e-3) -> HingeSweep:
+                tol: float = 1e-3, progress=None) -> HingeSweep:
     """Root locus at each hinge stiffness (N m/rad) over ``speeds`` (m/s) (module
-    docstring)."""
+    docstring); ``progress(iterable, total=, desc=)`` wraps the stiffnesses (a progress
+    bar) if given."""
     Ks = np.asarray(stiffnesses, float)
     U = np.asarray(speeds, float)
     flutter, windows, xwin = [], [], []
-    for K in Ks:
+    wrap = progress or (lambda it, total=None, desc="": it)
+    for K in wrap(Ks, total=Ks.size, desc="flutter: hinge-stiffness sweep"):
         rl = root_locus(model, K, U, tol=tol)
         flutter.append(rl.flutter)
         windows.append(unstable_windows(rl))

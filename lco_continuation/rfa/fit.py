@@ -240,7 +240,7 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
                   exact_k: Optional[float] = None, weights=None, optimize_lags: bool = False,
                   balance_rounds: int = 0, dissipative: bool = False,
                   optimize_iterations: int = 1500, max_iter: int = 1000,
-                  tol: float = 1e-6) -> RFAModel:
+                  tol: float = 1e-6, note=lambda text: None) -> RFAModel:
     """Karpel's minimum-state approximation with ``n_lags`` lag states (module
     docstring). Roots ``lag_roots`` (negative, dimensionless) or the default spread;
     ``optimize_lags`` then optimizes them jointly with D, E by IPOPT
@@ -266,7 +266,9 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     round multiplies the weight of k_j by sqrt(e_j / mean e), e_j the largest normalized
     element error at k_j, and refits from Roger's start (roots and a dissipative P2
     kept); the round with the smallest largest error is returned (its weights are the
-    model's ``weights``)."""
+    model's ``weights``).
+
+    ``note(text)`` is told each phase as it starts (progress display)."""
     from .optimize import dissipative_projection, optimize_lag_roots
     prob = _Problem(k, Q, weights, exact_k)
     R = np.asarray(default_lag_roots(prob.k, n_lags) if lag_roots is None else lag_roots, float)
@@ -275,6 +277,7 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     if np.any(R >= 0):
         raise ValueError("lag roots must be negative")
     dissipative = bool(dissipative) and prob.exact_k is None
+    note("alternating least squares")
     P1, P2, D, E, it, conv, hist = _alternate(prob, R, _roger_start(prob, R), max_iter, tol)
     msg = (f"alternating least squares converged in {it} iterations" if conv else
            f"alternating least squares stopped after {it} iterations "
@@ -282,9 +285,11 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     optimized = False
     P2fix = None
     if optimize_lags:
+        note(f"IPOPT on the lag roots (at most {optimize_iterations} iterations)")
         res = optimize_lag_roots(prob, R, P1, P2, D, E, max_iter=optimize_iterations,
                                  dissipative=dissipative)
         if dissipative or res.cost < hist[-1]:
+            note("least squares with the optimized roots")
             R, D = res.R, res.D
             P2fix = res.P2 if dissipative else None
             P1, P2, D, E, it2, conv, h2 = _alternate(prob, R, D, max_iter, tol, P2fix)
@@ -312,6 +317,7 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     w = prob.w.copy()
     cur = best
     for r in range(balance_rounds):
+        note(f"Lawson reweighting round {r + 1} of {balance_rounds}")
         e = cur.normalized_errors.max(axis=(1, 2))[1:]
         w[1:] *= np.sqrt(np.maximum(e, 1e-12 * e.max()) / e.mean())
         w[1:] /= w[1:].mean()
@@ -327,9 +333,9 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     return best
 
 
-def fit_rfa(k, Q, spec=None, weights=None) -> RFAModel:
+def fit_rfa(k, Q, spec=None, weights=None, note=lambda text: None) -> RFAModel:
     """Fit by a case's ``rfa`` section (:class:`~lco_continuation.cases.analysis.RFA`);
-    the default section when ``spec`` is None."""
+    the default section when ``spec`` is None; ``note(text)`` is told each phase."""
     if spec is None:
         from ..cases.analysis import RFA
         spec = RFA()
@@ -341,4 +347,5 @@ def fit_rfa(k, Q, spec=None, weights=None) -> RFAModel:
                          exact_k=spec.exact_k, weights=w, optimize_lags=spec.optimize_lags,
                          balance_rounds=getattr(spec, "balance_rounds", 0),
                          dissipative=getattr(spec, "dissipative", False),
-                         optimize_iterations=getattr(spec, "optimize_iterations", 1500))
+                         optimize_iterations=getattr(spec, "optimize_iterations", 1500),
+                         note=note)

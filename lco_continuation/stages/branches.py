@@ -159,6 +159,7 @@ def run(ctx) -> list:
     hinge = case.hinge_law()
     speeds = case.flight.speeds.values()
     crossings = _memo_crossings()
+    ctx.note("describing function")
     df = describing_function_branches(model, hinge, speeds, amplitude_max=cfg.amplitude_max,
                                       crossings=crossings)
     t_df = time.perf_counter() - t0
@@ -174,6 +175,7 @@ def run(ctx) -> list:
     lcos = []
     speed_branches = []
     if cfg.method in ("harmonic_balance", "both"):
+        ctx.note(f"harmonic balance: {len(df.families)} describing-function families to trace")
         lcos, _ = trace_branches(model, hinge, speeds, opts, df=df, log=ctx.log)
         speed_branches = lcos
         if cfg.parameter != "speed":
@@ -194,6 +196,7 @@ def run(ctx) -> list:
     if cfg.method in ("describing_function", "both") and cfg.parameter == "speed":
         sections += _df_sections(df, len(sections) + 1)
     t1 = time.perf_counter()
+    ctx.note("lowest LCO speed (IPOPT per branch, Tang's rule)")
     lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
                            ctx.log, artefact)
     ended = [b.id for b in speed_branches if "entered the speed window" in b.status]

@@ -18,7 +18,7 @@ def run(ctx) -> dict:
     Ks = log_stiffnesses(sw.start, sw.stop, sw.count) if case.hinge is not None else None
     t0 = time.perf_counter()
     res = flutter_analysis(model, K, speeds, sweep_stiffnesses=Ks,
-                           tol=case.flutter.speed_tolerance)
+                           tol=case.flutter.speed_tolerance, progress=ctx.progress, note=ctx.note)
     elapsed = time.perf_counter() - t0
     ctx.out.savefig("flutter_root_locus.png", res.plot())
     ctx.out.savefig("flutter_vg.png", res.plot_vg())

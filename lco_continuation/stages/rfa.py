@@ -17,7 +17,7 @@ def run(ctx) -> dict:
         from ..pipeline import StageFailure
         raise StageFailure(f"rfa.weights: expected {k.size} values (one per "
                            f"aero.reduced_frequencies entry), got {len(w)}")
-    fit = fit_rfa(k, Q, spec)
+    fit = fit_rfa(k, Q, spec, note=ctx.note)
     ctx.out.update_npz("model.npz", **fit.arrays())
     ctx.out.savefig("rfa_fit.png", fit.plot())
     out = fit.summary()
