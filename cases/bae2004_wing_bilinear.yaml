@@ -1,7 +1,7 @@
 # Bilinear hinge, a = 0.1 (Bae, Inman & Lee 2004, Figs. 14-19): the free-play case with stiffness inside the gap.
 # Fighter-type cantilever plate wing with a trailing-edge control surface (flaperon) whose
 # actuator has free-play: the numerical example of Bae, Inman & Lee (2004), J. Fluids
-# Struct. 19 (shared/reference/seed-paper.md).
+# Struct. 19 (docs/references.md).
 #
 # Material and thickness are the study's (aluminium plate, 6 mm). The study does not
 # dimension its planform; its dimensions (root/tip chord, semi-span, LE sweep, control-

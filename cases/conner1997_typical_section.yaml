@@ -1,7 +1,7 @@
 # 3-DOF typical section (plunge h, pitch alpha, flap beta) with flap free-play.
 # Source: Conner, Tang, Dowell & Virgin (1997), "Nonlinear behavior of a typical airfoil
 # section with control surface freeplay: a numerical and experimental study",
-# J. Fluids Struct. 11, 89-109 (parameters restated in shared/reference/benchmarks.md).
+# J. Fluids Struct. 11, 89-109 (docs/references.md; its parameters: docs/linear.md).
 # Published checks: coupled frequencies 4.455 / 9.218 / 19.442 Hz (h / alpha / beta),
 # linear flutter 23.9 m/s at 6.112 Hz (theory); 20.6 m/s at 5.47 Hz (experiment).
 name: conner1997_typical_section

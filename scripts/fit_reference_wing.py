@@ -1,6 +1,6 @@
 """Fit the reference wing's planform to the study's Tables 1 and 2 (Bae, Inman & Lee 2004).
 
-The study's planform is not dimensioned (shared/reference/seed-paper.md). Material and
+The study's planform is not dimensioned (docs/references.md). Material and
 thickness are the study's (aluminium, E 72 GPa, rho 2800 kg/m^3, nu 0.33, 6 mm) and are
 not fitted, nor are the mesh, the aerodynamic grid or the actuator fitting (taken from
 the case file, ``--case``). Fitted: the planform DIMENSIONS only: root chord, taper

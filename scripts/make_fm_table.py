@@ -40,7 +40,7 @@ def build() -> str:
              f"fictitious mass M_f = {FICTITIOUS_MASS_RATIO:g} I_h = "
              f"{FICTITIOUS_MASS_RATIO * s.hinge_inertia:.4g} kg m^2). "
              "Method: docs/structure.md; compare the study's Table 1 "
-             "(shared/reference/seed-paper.md).", "",
+             "(docs/references.md).", "",
              "## Natural frequencies (Hz), K_theta = 400 N m/rad", "",
              "| mode | study, direct | direct | " + " | ".join(f"FM, {n}" for n in NS) + " |",
              "|---|---|---|" + "---|" * len(NS)]

@@ -1,7 +1,7 @@
 """Aerodynamic influence coefficients: the public entry points.
 
 ``AIC(k)`` maps the downwash w_j / U at the boxes' collocation points to the lifting
-pressure coefficient DeltaCp_j of the boxes (shared/CONTRACT.md), for one reduced
+pressure coefficient DeltaCp_j of the boxes (docs/contract.md), for one reduced
 frequency k = omega b_ref / U, time dependence e^{i omega t}. Sign convention of
 NASTRAN and PanelAero: w_j / U is the component of the relative wind along the box
 normal, positive when it comes from below (a box at angle of attack alpha has
@@ -181,5 +181,5 @@ def aic_table(panel_corners, mach: float, k, b_ref: float, method: str = "dlm", 
 
 def aic(panel_corners, mach: float, k: float, b_ref: float, method: str = "dlm", **options) -> np.ndarray:
     """The complex (n, n) AIC matrix at one reduced frequency k = omega b_ref / U
-    (shared/CONTRACT.md); options as :func:`aic_table`."""
+    (docs/contract.md); options as :func:`aic_table`."""
     return aic_table(panel_corners, mach, [float(k)], b_ref, method, **options).aic[0].copy()

@@ -15,7 +15,7 @@ the mode's displacement there (the transpose of the interpolation)::
 
     F = q Q(ik) xi,   Q(ik) = H_f^T diag(A) AIC(k) W(k),   q = rho U^2 / 2
 
-(shared/CONTRACT.md conventions). Q has units of area (m^2) per unit of the modal
+(docs/contract.md conventions). Q has units of area (m^2) per unit of the modal
 coordinate's displacement scale.
 """
 from __future__ import annotations

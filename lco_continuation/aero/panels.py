@@ -1,7 +1,7 @@
 """Aerodynamic panels (boxes): the grid of the wing and its control surface, and the
 derived geometry every AIC method uses.
 
-Conventions (shared/CONTRACT.md): x streamwise (downstream positive), y spanwise
+Conventions (docs/contract.md): x streamwise (downstream positive), y spanwise
 (outboard positive), z up. Corners of a box in the order inboard leading edge (1),
 inboard trailing edge (2), outboard trailing edge (3), outboard leading edge (4)::
 

@@ -43,7 +43,7 @@ class FlutterResult:
         return None if self.flutter is None else self.flutter.frequency_hz
 
     def section(self) -> dict:
-        """results.json ``flutter`` section (shared/CONTRACT.md)."""
+        """results.json ``flutter`` section (docs/contract.md)."""
         U = self.root_locus.speeds
         f = self.flutter
         out = {"speed": None if f is None else f.speed,

@@ -104,7 +104,7 @@ class LCOBranch:
         return "completed" if self.completed else f"stopped: {self.reason}"
 
     def section(self, branch_id=None) -> dict:
-        """The results.json entry of this branch (shared/CONTRACT.md)."""
+        """The results.json entry of this branch (docs/contract.md)."""
         pts = []
         for i in range(len(self)):
             st = self.stable[i]

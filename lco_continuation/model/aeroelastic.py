@@ -23,7 +23,7 @@ from typing import Optional
 
 import numpy as np
 
-#: arrays of model.npz (shared/CONTRACT.md) that define the model
+#: arrays of model.npz (docs/contract.md) that define the model
 MODEL_KEYS = ("GM", "GC", "GK0", "hinge_row", "b_ref", "density", "mach",
               "P1", "P2", "P3", "D", "E", "R")
 

@@ -1,7 +1,7 @@
 """Theodorsen's thin-airfoil theory with a trailing-edge flap (Theodorsen 1935, NACA
 Report 496), tabulated as generalized aerodynamic forces Q(ik) of the 3-DOF section.
 
-Conventions (the project's, shared/CONTRACT.md, and Theodorsen's own):
+Conventions (the project's, docs/contract.md, and Theodorsen's own):
 
 - time dependence e^{i omega t}, reduced frequency k = omega b / U, p = s b / U (= ik);
 - plunge h positive DOWN (m), pitch alpha positive nose UP about the elastic axis x = a b

@@ -1,7 +1,7 @@
 """The wing ``aero`` stage (stages/aero_wing.py) through the pipeline, and the
 structure -> aerodynamics interpolation it uses.
 
-- files and keys of the contract (shared/CONTRACT.md): aero.npz (mach, b_ref, k,
+- files and keys of the contract (docs/contract.md): aero.npz (mach, b_ref, k,
   panel_corners, aic (nk, n, n) complex, method), model.npz (k, Q, b_ref, density, mach)
   and the plots; the results section;
 - the GAF written to model.npz equals gaf() of the written AIC with the FE modes;

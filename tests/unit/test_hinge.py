@@ -1,7 +1,7 @@
 """Hinge laws: time-domain moment, describing functions (single and dual input),
 symbolic pieces. Truth: scipy quadrature of the defining integrals, the closed form of
 Bae, Inman & Lee (2004) item 7, the grazing asymptote N ~ (8 sqrt2 / 3 pi) eps^1.5 K
-(shared/reference/benchmarks.md, free-play modelling facts) and a shift invariance."""
+(docs/nonlinear.md, the free-play describing function) and a shift invariance."""
 import casadi as ca
 import numpy as np
 import pytest

@@ -1,6 +1,6 @@
 """Response maps: a 2-worker dask.distributed cluster on loopback and a resumed run from
 the row cache give maps identical to the serial run (issue 6, acceptance 4); the
-``simulate`` and ``map`` stages write what shared/CONTRACT.md promises."""
+``simulate`` and ``map`` stages write what docs/contract.md promises."""
 import json
 from pathlib import Path
 

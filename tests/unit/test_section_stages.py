@@ -1,5 +1,5 @@
 """The staged run of the typical section (modes, aero, rfa, flutter) writes what
-shared/CONTRACT.md promises, and the staged model equals the in-memory chain."""
+docs/contract.md promises, and the staged model equals the in-memory chain."""
 import json
 from pathlib import Path
 

@@ -1,5 +1,5 @@
 """The wing ``modes`` stage (stages/modes_wing.py) through the pipeline: the contract's
-results and files (shared/CONTRACT.md), CSR parts that rebuild K and M, the FM basis
+results and files (docs/contract.md), CSR parts that rebuild K and M, the FM basis
 consistent with model.npz, a clean wing with a zero hinge_row, and modal damping that
 gives every mode the requested damping ratio at the case's stiffness."""
 import numpy as np

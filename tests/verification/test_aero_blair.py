@@ -1,5 +1,5 @@
 """Blair's box benchmark (Blair 1992, "A compilation of the mathematics leading to the
-doublet lattice method", WL-TR-92-3028; shared/reference/benchmarks.md).
+doublet lattice method", WL-TR-92-3028; docs/references.md).
 
 Rectangular wing of aspect ratio 2, symmetric about its root, 3 x 3 boxes on the half
 span, M = 0.5, k = omega b / U = 1 (b the half chord), uniform downwash: Blair's

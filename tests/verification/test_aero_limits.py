@@ -2,7 +2,7 @@
 
 Sources: Theodorsen (1935), NACA Report 496: C(k) = H1(k) / (H1(k) + i H0(k)) (Hankel
 functions of the second kind), section lift (h positive down, alpha nose up about the
-mid-chord, e^{i omega t}, k = omega b / U; shared/reference/benchmarks.md)
+mid-chord, e^{i omega t}, k = omega b / U; docs/references.md)
 C_l / (h/b) = -pi k^2 + 2 pi i k C(k), C_l / alpha = i pi k + 2 pi C(k) (1 + i k/2),
 and moment about the mid-chord (nose up; Bisplinghoff, Ashley & Halfman 1955, eq. 5-311
 with a = 0), C_m = M / (rho U^2 b^2): C_m / (h/b) = i pi k C(k),

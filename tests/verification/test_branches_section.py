@@ -1,6 +1,6 @@
 """Acceptance of the LCO branches (issue 5) on the Conner et al. (1997) typical section
 with flap free-play (cases/conner1997_typical_section.yaml; published figures restated
-in shared/reference/benchmarks.md).
+in docs/references.md).
 
 1. every sampled point of every branch is a periodic orbit of the exported model
    (model.npz arrays, scipy DOP853 rtol 1e-10 with events at the switches): return to
@@ -213,7 +213,7 @@ def _monotone_pieces(x, y):
 
 
 def test_freeplay_invariance_of_whole_branches(traced):
-    """Pure free-play is homogeneous in delta (shared/reference/benchmarks.md, free-play
+    """Pure free-play is homogeneous in delta (docs/nonlinear.md, free-play
     modelling facts): branches traced for delta and 2 delta give the same exact-orbit
     theta_peak / delta against speed within 0.1 % (each monotone-in-speed piece of one
     interpolated at the other's speeds), the same frequencies and special points. Scaling

@@ -1,5 +1,5 @@
 """Fictitious-mass (FM) modes against the direct solution (Karpel & Newman 1988; Bae,
-Inman & Lee 2004, item 2 and Table 1 of shared/reference/seed-paper.md).
+Inman & Lee 2004, item 2 and Table 1 of docs/references.md).
 
 On the reference wing (cases/bae2004_wing_freeplay.yaml) with the default fictitious
 mass (1000 x the control surface's hinge inertia), for n = 6, 8, 10, 12 FM modes and

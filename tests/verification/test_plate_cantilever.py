@@ -2,7 +2,7 @@
 against the converged frequency parameters lambda = omega a^2 sqrt(rho h / D) =
 3.4710, 8.5064, 21.284, 27.199, 30.955 (converged Ritz values, issue 2; Barton 1951 /
 Leissa 1969 beam-function values 3.492, 8.525, 21.43, 27.33, 31.11 are upper bounds,
-shared/reference/benchmarks.md). Tolerance 0.5 % at the finest mesh (16 x 16 cells);
+docs/references.md). Tolerance 0.5 % at the finest mesh (16 x 16 cells);
 observed convergence order of the largest error over the five modes at least 1.8 on
 both refinements (the DKT's frequencies converge as O(h^2))."""
 import numpy as np

@@ -1,5 +1,5 @@
 """NAFEMS FV16, cantilevered thin square plate: 10 m x 10 m x 0.05 m, E = 200 GPa,
-nu = 0.3, rho = 8000 kg/m^3, clamped along one edge (shared/reference/benchmarks.md).
+nu = 0.3, rho = 8000 kg/m^3, clamped along one edge (docs/references.md).
 
 All six reference frequencies (0.421, 1.029, 2.582, 3.306, 3.753, 6.555 Hz) are compared
 within 1 % at a 16 x 16 mesh. These references equal the Barton/Leissa beam-function

@@ -1,5 +1,5 @@
 """The reference wing (cases/bae2004_wing_freeplay.yaml) against the study's Table 1 and
-Fig. 4 (Bae, Inman & Lee 2004; shared/reference/seed-paper.md).
+Fig. 4 (Bae, Inman & Lee 2004; docs/references.md).
 
 - Table 1, direct solution, K_theta = 400 N m/rad: 15.61, 52.79, 64.33, 86.38 Hz,
   within 3 % (issue 2), with the characters the study names, identified automatically

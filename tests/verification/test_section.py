@@ -1,5 +1,5 @@
 """Typical section with flap (Conner, Tang, Dowell & Virgin 1997, J. Fluids Struct. 11,
-89-109; parameters and published figures in shared/reference/benchmarks.md) and
+89-109; parameters and published figures in docs/references.md) and
 Theodorsen's theory with flap (Theodorsen 1935, NACA Report 496)."""
 from pathlib import Path
 
