@@ -90,14 +90,15 @@ class FlutterResult:
         out["hinge_sweep"] = [] if self.sweep is None else self.sweep.entries()
         return out
 
-    def plot(self):
-        """Root locus figure."""
+    def plot(self, mode_names=(), hide_modes=()):
+        """Root locus figure (plotting.flutter.plot_root_locus)."""
         from ..plotting.flutter import plot_root_locus
-        return plot_root_locus(self.root_locus)
+        return plot_root_locus(self.root_locus, mode_names, hide_modes)
 
-    def plot_vg(self):
+    def plot_vg(self, mode_names=(), hide_modes=()):
+        """V-g and V-f figure (plotting.flutter.plot_vg)."""
         from ..plotting.flutter import plot_vg
-        return plot_vg(self.root_locus, self.pk)
+        return plot_vg(self.root_locus, self.pk, mode_names, hide_modes)
 
     def plot_sweep(self):
         return None if self.sweep is None else self.sweep.plot()

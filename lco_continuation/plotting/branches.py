@@ -1,8 +1,8 @@
 """Bifurcation diagrams of LCO branches: theta_peak / delta and frequency against speed
 (or the continuation parameter).
 
-One colour per branch (legend: its frequency range and mode), line style for the
-stability from the Floquet multipliers (solid stable, dashed unstable, dash-dot not
+One colour per LCO family (plotting.style: the same name, number and colour as the
+report's tables), line style for the stability from the Floquet multipliers (solid stable, dashed unstable, dash-dot not
 determined), the describing function dotted grey, special points marked, the gap edge
 theta = delta and the linear flutter speed of the full hinge stiffness drawn for
 orientation. Amplitudes go on a logarithmic axis when they span more than a factor 5
@@ -18,7 +18,7 @@ _MARKERS = {"fold": ("o", "k", "fold"), "grazing": ("s", "tab:green", "grazing (
             "branch_point": ("*", "tab:orange", "branch point"),
             "symmetry_breaking": ("P", "tab:brown", "symmetry breaking"), "hopf": ("v", "tab:blue", "Hopf")}
 
-_STYLE = {True: ("-", 1.8), False: ("--", 1.4), None: ("-.", 0.9)}
+_STYLE = {True: ("-", 2.4), False: ((0, (4, 2.5)), 1.5), None: ((0, (1, 1.5)), 1.2)}
 
 
 def _segments(stable):
@@ -39,11 +39,10 @@ def _xvals(b):
 
 
 def branch_label(b) -> str:
-    """Legend text of an LCO branch: id, frequency range, the seed's mode."""
+    """Legend text of an LCO branch: ``"LCO 2 (16.1–17.4 Hz)"`` (plotting.style)."""
+    from .style import family_label
     f = b.frequency_hz[np.isfinite(b.frequency_hz)]
-    mode = b.family.split(":", 1)[1].split(",")[0].strip() if ":" in b.family else b.family
-    rng = f"{f.min():.1f}-{f.max():.1f} Hz" if f.size else ""
-    return f"LCO branch {b.id}: {rng} (seeded from flutter {mode})"
+    return family_label(b.id, float(f.min()), float(f.max())) if f.size else family_label(b.id)
 
 
 def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
@@ -58,12 +57,12 @@ def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
     from matplotlib.lines import Line2D
     if ax is None:
         _, ax = plt.subplots(figsize=(12.5, 6))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    from .style import family_color
     handles = []
     styles_used, markers_used = set(), {}
     amp_all = []
     for k, b in enumerate(branches):
-        c = colors[k % len(colors)]
+        c = family_color(b.id)
         x = _xvals(b)
         # the exact orbit's peak and frequency where found, else the balance's (as
         # results.json; at the default H they differ by < 1 %)
@@ -73,7 +72,7 @@ def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
         for i0, i1, st in _segments(list(b.stable)):
             sl = slice(max(i0 - 1, 0), i1)
             ls, lw = _STYLE[st if st in (True, False) else None]
-            ax.plot(x[sl], y[sl], ls, color=c, lw=lw)
+            ax.plot(x[sl], y[sl], ls=ls, color=c, lw=lw)
             styles_used.add(st if st in (True, False) else None)
         handles.append(Line2D([], [], color=c, lw=4, label=branch_label(b)))
         for sp in b.special_points:
@@ -128,6 +127,8 @@ def plot_amplitude(branches, df=None, ax=None, quantity="amplitude", title=None,
                   if quantity == "amplitude"
                   else "LCO frequency (Hz)")
     ax.set_title(title or ("LCO amplitude" if quantity == "amplitude" else "LCO frequency"))
-    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
+    # the key below the axes, in columns: the axes keep the figure's width
+    ax.legend(handles=handles, fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.11),
+              ncol=3, frameon=False)
     ax.grid(alpha=0.3, which="both" if quantity == "amplitude" else "major")
     return ax

@@ -21,7 +21,7 @@ def plot_rfa_fit(rfa, elements=None, count: int = 4):
         ax = axes[0, j]
         ax.plot(rfa.Q[:, r, s].real, rfa.Q[:, r, s].imag, "o", ms=4, label="tabulated")
         ax.plot(Qd[:, r, s].real, Qd[:, r, s].imag, "-", lw=1.2, label=f"{rfa.method}")
-        ax.set_title(f"Q[{r},{s}]  max err {rfa.element_errors[r, s]:.2%}", fontsize=9)
+        ax.set_title(f"Q[{r + 1},{s + 1}]  max err {rfa.element_errors[r, s]:.2%}", fontsize=9)
         ax.set_xlabel("Re Q")
         ax.set_ylabel("Im Q")
         ax.grid(alpha=0.3)

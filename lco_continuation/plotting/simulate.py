@@ -26,6 +26,10 @@ def plot_simulation(sim, response=None, tip_row=None, tip_label="wing-tip deflec
     t = sim.t
     has_tip = tip_row is not None and sim.x is not None
     tip = sim.output(tip_row) if has_tip else None
+    # small deflections in mm: plain tick labels, no offset text to collide with labels
+    scale = 1e3 if has_tip and tip_unit == "m" and np.nanmax(np.abs(tip)) < 0.1 else 1.0
+    if scale != 1.0:
+        tip, tip_unit = tip * scale, "mm"
     t0 = (window[0] if window is not None else
           (response.window[0] if response is not None else t[-1] / 2 if t.size else 0.0))
     sel = t >= t0
@@ -55,11 +59,10 @@ def plot_simulation(sim, response=None, tip_row=None, tip_label="wing-tip deflec
         ax.grid(alpha=0.3)
         ax = fig.add_subplot(gs[1, 2])
         n = np.asarray(tip_row).size
-        tip_rate = sim.x[:, :n] @ np.asarray(tip_row, float)
+        tip_rate = scale * (sim.x[:, :n] @ np.asarray(tip_row, float))
         ax.plot(tip[sel], tip_rate[sel], lw=0.6, color="tab:blue")
         ax.set_xlabel(f"{tip_label}, {tip_unit}")
         ax.set_ylabel(f"rate, {tip_unit}/s")
-        ax.ticklabel_format(style="sci", scilimits=(-2, 3))
         ax.grid(alpha=0.3)
         row = 2
     from ..simulate.classify import spectrum
@@ -89,17 +92,27 @@ def plot_simulation(sim, response=None, tip_row=None, tip_label="wing-tip deflec
     return fig
 
 
-def plot_map(result):
-    """Labelled colour map of the response type over speed (x) and theta0/delta (y),
-    with theta_peak/delta printed in each cell. Returns the Figure."""
+#: hatching of LCO cells by family id 1, 2, ... (the family's colour draws it)
+HATCHES = ("//", "\\\\", "xx", "..", "++", "oo", "--", "||")
+
+
+def plot_map(result, families=None):
+    """Labelled colour map of the response type over speed (x) and theta0/delta (y).
+    ``families`` maps a branch's ``family`` text to ``(id, label)`` (plotting.style:
+    "LCO 2 (16.1–17.4 Hz)"): LCO cells on a known family are hatched in its colour and
+    tagged with its name. theta_peak/delta is printed in each cell where cells are
+    large enough to read. Returns the Figure."""
     plt = _plt()
     from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
+    from matplotlib.patches import Patch, Rectangle
     from ..simulate.maps import LABELS
+    from .style import family_color
+    families = families or {}
     sp = np.asarray(result.speeds, float)
     th = np.asarray(result.theta0_over_delta, float)
     code = np.array([[LABELS.index(v) for v in row] for row in result.response], float)
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.32 * sp.size + 3), max(3.5, 0.45 * th.size + 2)))
+    fig, ax = plt.subplots(figsize=(max(8.0, 0.5 * sp.size + 3), max(3.8, 0.6 * th.size + 2.4)),
+                           layout="constrained")
     cmap = ListedColormap([COLOURS[k] for k in LABELS])
 
     def edges(v):
@@ -109,31 +122,34 @@ def plot_map(result):
         return np.concatenate(([v[0] - (m[0] - v[0])], m, [v[-1] + (v[-1] - m[-1])]))
     # theta0 values are often uneven: show them as equal rows labelled by value
     yi = np.arange(th.size)
-    ax.pcolormesh(edges(sp), edges(yi.astype(float)), code.T, cmap=cmap, vmin=-0.5,
-                  vmax=len(LABELS) - 0.5, shading="flat")
-    families = {}
-    if sp.size * th.size <= 400:
-        for i in range(sp.size):
-            for j in range(th.size):
-                fam = result.family[i][j]
-                txt = f"{result.theta_peak[i, j] / result.delta:.2g}"
-                if fam:
-                    tag, _, rest = fam.partition(":")     # "DF 1: mode 2 ..." -> "DF 1"
-                    families[tag] = rest.strip() or fam
-                    txt += f"\n{tag}"
-                ax.text(sp[i], yi[j], txt, ha="center", va="center", fontsize=6, color="w")
-    if families:
-        ax.text(0.0, -0.16 - 0.04 * len(families), "LCO families (harmonic-balance branches):\n"
-                + "\n".join(f"{t}: {d}" for t, d in sorted(families.items())),
-                transform=ax.transAxes, fontsize=7, va="top")
+    xe, ye = edges(sp), edges(yi.astype(float))
+    ax.pcolormesh(xe, ye, code.T, cmap=cmap, vmin=-0.5, vmax=len(LABELS) - 0.5, shading="flat")
+    used = {}
+    text_fits = sp.size <= 30 and th.size <= 12
+    for i in range(sp.size):
+        for j in range(th.size):
+            fam = families.get(result.family[i][j]) if result.family[i][j] else None
+            txt = f"{result.theta_peak[i, j] / result.delta:.2g}"
+            if fam is not None:
+                fid, label = fam
+                used[fid] = label
+                ax.add_patch(Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j],
+                                       fill=False, hatch=HATCHES[(fid - 1) % len(HATCHES)],
+                                       edgecolor=family_color(fid), lw=0))
+                txt += f"\nLCO {fid}"
+            if text_fits:
+                ax.text(sp[i], yi[j], txt, ha="center", va="center", fontsize=7.5, color="w",
+                        fontweight="bold")
     ax.set_yticks(yi)
     ax.set_yticklabels([f"{v:g}" for v in th])
     ax.set_xlabel("speed U, m/s")
     ax.set_ylabel("theta0 / delta")
     present = [k for k in LABELS if any(k in row for row in result.response)]
-    ax.legend(handles=[Patch(color=COLOURS[k], label=k) for k in present], fontsize=8,
-              loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    ax.set_title(f"response map ({result.duration:g} s per response; cell text: "
-                 f"theta_peak / delta)", fontsize=10)
-    fig.tight_layout()
+    handles = [Patch(color=COLOURS[k], label=k) for k in present]
+    handles += [Patch(facecolor=COLOURS["lco"], hatch=HATCHES[(f - 1) % len(HATCHES)],
+                      edgecolor=family_color(f), label=f"lco on {used[f]}") for f in sorted(used)]
+    ax.legend(handles=handles, fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              frameon=False)
+    ax.set_title(f"response map ({result.duration:g} s per response"
+                 + ("; cell text: theta_peak / delta)" if text_fits else ")"), fontsize=10)
     return fig

@@ -14,21 +14,7 @@ from typing import List, Optional, Sequence
 
 from .units import quantity, span
 
-#: colours of LCO families 1, 2, ... (matplotlib's tab10 without grey), shared by the
-#: tables and every figure
-FAMILY_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
-                 "#e377c2", "#bcbd22", "#17becf")
-
-
-def family_color(family_id: int) -> str:
-    """Colour of LCO family ``family_id`` (1-based) in every figure and table."""
-    return FAMILY_COLORS[(int(family_id) - 1) % len(FAMILY_COLORS)]
-
-
-def family_label(family_id: int, freq_lo: Optional[float], freq_hi: Optional[float]) -> str:
-    """``"LCO 2 (16.1–17.4 Hz)"``: the family's number and frequency band."""
-    band = span(freq_lo, freq_hi, "Hz", 3) if freq_lo is not None else ""
-    return f"LCO {family_id}" + (f" ({band})" if band else "")
+from ..plotting.style import family_color, family_label, mode_label  # noqa: F401 (one source)
 
 
 def mode_names(results: dict) -> List[str]:
@@ -44,8 +30,7 @@ def mode_name(results: dict, number: int) -> str:
     spoiled = (results.get("modes") or {}).get("fm_spoiled_mode")
     if spoiled is not None and int(spoiled) == number:
         return f"mode {number} (fictitious-mass, not physical)"
-    name = names[number - 1] if 0 < number <= len(names) and names[number - 1] else ""
-    return f"mode {number} ({name})" if name else f"mode {number}"
+    return mode_label(number, names)
 
 
 def case_line(results: dict, case: dict) -> str:

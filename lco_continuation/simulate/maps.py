@@ -50,10 +50,11 @@ class ResponseMapResult:
     duration: float
     wall_time: float = 0.0
 
-    def plot(self):
-        """Labelled colour map of the response type (see plotting/simulate.py)."""
+    def plot(self, families=None):
+        """Labelled colour map of the response type (plotting.simulate.plot_map;
+        ``families``: branch family text -> (id, label))."""
         from ..plotting.simulate import plot_map
-        return plot_map(self)
+        return plot_map(self, families)
 
     def to_section(self) -> dict:
         """The results.json ``map`` section (no NaN: null where undefined)."""

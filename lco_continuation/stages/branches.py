@@ -260,9 +260,8 @@ def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMON
     import matplotlib.pyplot as plt
     from ..plotting.branches import plot_amplitude
     for name, q in (("branches_amplitude.png", "amplitude"), ("branches_frequency.png", "frequency")):
-        fig, ax = plt.subplots(figsize=(12.5, 6))
+        fig, ax = plt.subplots(figsize=(12.5, 8.5), layout="constrained")
         plot_amplitude(lcos, df, ax=ax, quantity=q, flutter_speed=flutter_speed, invalid_speeds=invalid_speeds,
                        title=f"{case.name}: LCO {'amplitude' if q == 'amplitude' else 'frequency'} "
                              f"(harmonic balance, H = {harmonics})")
-        fig.tight_layout()
         ctx.out.savefig(name, fig)

@@ -20,8 +20,9 @@ def run(ctx) -> dict:
     res = flutter_analysis(model, K, speeds, sweep_stiffnesses=Ks,
                            tol=case.flutter.speed_tolerance, progress=ctx.progress, note=ctx.note)
     elapsed = time.perf_counter() - t0
-    ctx.out.savefig("flutter_root_locus.png", res.plot())
-    ctx.out.savefig("flutter_vg.png", res.plot_vg())
+    names, hidden = _mode_names(ctx.results.get("modes"))
+    ctx.out.savefig("flutter_root_locus.png", res.plot(names, hidden))
+    ctx.out.savefig("flutter_vg.png", res.plot_vg(names, hidden))
     if res.sweep is not None:
         ctx.out.savefig("flutter_hinge_sweep.png", res.plot_sweep())
     out = res.section()
@@ -32,3 +33,13 @@ def run(ctx) -> dict:
         ctx.log(f"[flutter] {res.speed:.3f} m/s, {res.frequency_hz:.3f} Hz ({res.flutter.mode}); "
                 f"p-k: {cc['speed']}, {cc['frequency_hz']} ({elapsed:.1f} s)")
     return out
+
+
+def _mode_names(modes) -> tuple:
+    """(mode names in order, mode numbers to leave out of the figures: the one spoiled
+    by the fictitious mass) from the modes section."""
+    modes = modes if isinstance(modes, dict) else {}
+    names = tuple(c.get("label", "") if isinstance(c, dict) else str(c)
+                  for c in modes.get("mode_characters") or [])
+    spoiled = modes.get("fm_spoiled_mode")
+    return names, (() if spoiled is None else (int(spoiled),))

@@ -64,6 +64,18 @@ def tip_output(ctx, model) -> Tuple[Optional[np.ndarray], str, str]:
     return np.asarray(modes, float)[dof_map[k, 0]], "wing-tip deflection w (up)", "m"
 
 
+def _family_names(ctx) -> dict:
+    """Branch family text -> (id, "LCO <id> (<band> Hz)") of the harmonic-balance
+    branches (plotting.style names)."""
+    from ..plotting.style import family_label
+    out = {}
+    for b in _branches(ctx) or []:
+        f = [p["frequency_hz"] for p in b.get("points") or [] if p.get("frequency_hz") is not None]
+        if b.get("method") == "harmonic_balance" and f:
+            out[b["family"]] = (int(b["id"]), family_label(b["id"], min(f), max(f)))
+    return out
+
+
 def run_simulate(ctx) -> list:
     """Time responses of ``case.simulate`` (results.json ``simulations``)."""
     case = ctx.case
@@ -139,7 +151,7 @@ def run_map(ctx) -> Optional[dict]:
                           scheduler=ctx.scheduler, cache_dir=ctx.out / ".cache" / "map",
                           progress=ctx.progress, branches=_branches(ctx), theta_ref=delta,
                           log=ctx.log)
-    ctx.out.savefig("map.png", result.plot())
+    ctx.out.savefig("map.png", result.plot(_family_names(ctx)))
     ctx.out.save_npz("map.npz", speeds=result.speeds, theta0_over_delta=np.asarray(th0, float),
                      theta_peak=result.theta_peak, frequency_hz=result.frequency_hz,
                      response=np.array(result.response, dtype="U10"))
