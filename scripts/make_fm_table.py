@@ -89,8 +89,9 @@ def build() -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--check", action="store_true")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--check", action="store_true",
+                    help="write nothing; exit with status 1 if docs/fictitious_mass_table.md is out of date")
     args = ap.parse_args(argv)
     text = build()
     if args.check:

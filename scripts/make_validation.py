@@ -308,8 +308,11 @@ def wing_map(runs, quick):
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", default=str(ROOT / "runs" / "validation"))
-    p.add_argument("--quick", action="store_true")
+    p.add_argument("--runs", default=str(ROOT / "runs" / "validation"),
+                   help="run directories of the case studies, reused where their inputs are "
+                        "unchanged (default: runs/validation)")
+    p.add_argument("--quick", action="store_true",
+                   help="skip the reference wing's nonlinear stages (branches, map)")
     p.add_argument("--docs", default=str(ROOT / "docs"), help="where validation.md/.json go")
     args = p.parse_args(argv)
     runs = Path(args.runs)

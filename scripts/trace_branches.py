@@ -22,15 +22,27 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("case")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--harmonics", type=int, default=None)
-    ap.add_argument("--method", choices=["exact", "aft"], default="exact")
-    ap.add_argument("--no-floquet", action="store_true")
-    ap.add_argument("--amplitude-max", type=float, default=None)
-    ap.add_argument("--max-points", type=int, default=None)
-    ap.add_argument("--parameter", default="speed", choices=["speed", "stiffness", "stiffness_ratio", "freeplay"])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case", help="case file (YAML)")
+    ap.add_argument("--out", required=True,
+                    help="run directory: model.npz is read from it when present; the branches "
+                         "(JSON) and the bifurcation diagrams are written into it")
+    ap.add_argument("--harmonics", type=int, default=None,
+                    help="harmonic-balance harmonics H (default: the branches stage's default)")
+    ap.add_argument("--method", choices=["exact", "aft"], default="exact",
+                    help="nonlinear term of the balance: exact (piecewise-linear, default) or aft "
+                         "(alternating frequency-time)")
+    ap.add_argument("--no-floquet", action="store_true",
+                    help="skip the exact periodic orbits and their Floquet multipliers (faster; "
+                         "no stability)")
+    ap.add_argument("--amplitude-max", type=float, default=None,
+                    help="stop a branch at theta_peak / delta above this (default: the case's "
+                         "branches.amplitude_max)")
+    ap.add_argument("--max-points", type=int, default=None,
+                    help="points at most in each direction of continuation (default: the case's "
+                         "branches.max_points)")
+    ap.add_argument("--parameter", default="speed", choices=["speed", "stiffness", "stiffness_ratio", "freeplay"],
+                    help="continuation parameter (default speed; the others at fixed --speed)")
     ap.add_argument("--speed", type=float, default=None, help="fixed speed of a hinge-parameter continuation, m/s")
     ap.add_argument("--range", type=float, nargs=2, default=None,
                     help="parameter range (freeplay in degrees)")

@@ -160,7 +160,8 @@ def main(argv=None):
     p.add_argument("run", help="run directory with results.json (branches) and model.npz")
     p.add_argument("--case", help="case file (default: cases/<case name>.yaml)")
     p.add_argument("--points", type=int, default=8, help="points per branch, evenly spaced")
-    p.add_argument("--eps", type=float, default=1e-4)
+    p.add_argument("--eps", type=float, default=1e-4,
+                   help="relative size of the fixed perturbation of each orbit state (default 1e-4)")
     p.add_argument("--reference", action="store_true", help="also check closure with DOP853")
     p.add_argument("--out", help="report file (default RUN/stability_check.json)")
     a = p.parse_args(argv)
