@@ -73,7 +73,7 @@ def plot_gaf(result, elements=None):
     lab = result.labels
     for i, j in elements:
         q = result.Q[:, i, j]
-        name = f"Q[{i + 1},{j + 1}]" if lab is None else f"Q{i + 1}{j + 1}: {lab[i]} / {lab[j]}"
+        name = f"Q[{i + 1},{j + 1}]" + ("" if lab is None else f": {lab[i]} / {lab[j]}")
         a1.semilogy(result.k, np.abs(q), "o-", ms=3, label=name)
         a2.plot(result.k, np.degrees(np.unwrap(np.angle(q))), "o-", ms=3, label=name)
     a1.set_ylabel("|Q_ij| (m^2 per unit coordinate)")

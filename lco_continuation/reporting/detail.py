@@ -49,7 +49,10 @@ def aero(results: dict, out: Path) -> str:
         rows.append(("note", a["note"]))
     return "\n".join([key_value(rows),
                       figure(out / "aero_grid.png", "Aerodynamic box grid."),
-                      figure(out / "aero_gaf.png", "Generalized aerodynamic forces Q(ik).")])
+                      figure(out / "aero_gaf.png", "Generalized aerodynamic forces Q(ik). Indices "
+                             "are the coordinates ξ of the fictitious-mass basis (its modes at "
+                             "K_θ = 0 with the fictitious mass), numbered from 1; the structural "
+                             "modes at the case's stiffness are the 'mode n' of the other figures.")])
 
 
 def rfa(results: dict, out: Path) -> str:
@@ -62,7 +65,8 @@ def rfa(results: dict, out: Path) -> str:
             ("final refit within tolerance", "yes" if r.get("converged") else "no"),
             ("solver record", r.get("message", ""))]
     return "\n".join([key_value(rows), figure(out / "rfa_fit.png",
-                      "Rational approximation against the tabulated Q(ik): the worst-fitted elements.")])
+                      "Rational approximation against the tabulated Q(ik): the worst-fitted "
+                      "elements (indices from 1, as in the aerodynamics figure).")])
 
 
 def _sweep_table(sweep: list) -> str:

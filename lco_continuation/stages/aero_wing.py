@@ -28,10 +28,12 @@ def reference_semichord(case) -> float:
 
 
 def _mode_labels(structure, modes):
-    """'FM i (character)' for each basis mode (structure.character)."""
+    """'ξi (FM: character)' for each coordinate of the fictitious-mass basis (the
+    generalized coordinates of Q; not the modes at the case's stiffness, which the
+    modes stage names 'mode i (character)'); characters by structure.character."""
     from ..structure.character import mode_characters
     chars = mode_characters(structure, modes)
-    return tuple(f"FM {i + 1} ({c.label})" for i, c in enumerate(chars))
+    return tuple(f"ξ{i + 1} (FM: {c.label})" for i, c in enumerate(chars))
 
 
 def run(ctx) -> dict:
