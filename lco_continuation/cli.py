@@ -1,4 +1,4 @@
-"""The ``lco`` command (shared/CONTRACT.md)::
+"""The ``lco`` command (docs/contract.md)::
 
     lco run CASE.yaml --out DIR [--only STAGE[,STAGE...]] [--workers N]
             [--scheduler ADDRESS] [--quiet]
@@ -8,7 +8,8 @@ Exit status: 0 done; 2 bad input (message names the key path, nothing written): 
 case file that does not validate or exceeds its ``limits``, and run arguments that
 cannot work (checked before the first stage: ``--out`` writable and its run files
 readable, ``--scheduler`` reachable within ``LCO_SCHEDULER_TIMEOUT`` s, default 10, and
-with a worker); 1 anything else, with a message.
+with a worker); 1 anything else, with a message. Log lines and progress go to stderr (none with
+--quiet); a finished run ends with the headline answers and the report's path on stdout.
 """
 from __future__ import annotations
 
@@ -96,10 +97,13 @@ def main(argv=None) -> int:
     only, problem = _run_arguments(args)
     if problem:
         return _bad_input(problem)
-    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    from .progress import Console
+    from .reporting.closing import closing_lines
+    console = Console(quiet=args.quiet)
     try:
-        run_case(case, args.out, only=only, workers=args.workers, scheduler=args.scheduler,
-                 quiet=args.quiet, log=log)
+        results = run_case(case, args.out, only=only, workers=args.workers,
+                           scheduler=args.scheduler, quiet=args.quiet, log=console.log,
+                           console=console)
     except KeyboardInterrupt:
         sys.stderr.write("lco: interrupted; finished stages are kept, rerun to complete\n")
         return 130
@@ -111,4 +115,6 @@ def main(argv=None) -> int:
             raise
         sys.stderr.write(f"lco: error: {type(e).__name__}: {e}\n(set LCO_DEBUG=1 for a traceback)\n")
         return 1
+    sys.stderr.flush()
+    print("\n".join(closing_lines(results, args.out, case.freeplay_rad)), flush=True)
     return 0

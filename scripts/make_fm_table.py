@@ -40,7 +40,7 @@ def build() -> str:
              f"fictitious mass M_f = {FICTITIOUS_MASS_RATIO:g} I_h = "
              f"{FICTITIOUS_MASS_RATIO * s.hinge_inertia:.4g} kg m^2). "
              "Method: docs/structure.md; compare the study's Table 1 "
-             "(shared/reference/seed-paper.md).", "",
+             "(docs/references.md).", "",
              "## Natural frequencies (Hz), K_theta = 400 N m/rad", "",
              "| mode | study, direct | direct | " + " | ".join(f"FM, {n}" for n in NS) + " |",
              "|---|---|---|" + "---|" * len(NS)]
@@ -89,8 +89,9 @@ def build() -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--check", action="store_true")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--check", action="store_true",
+                    help="write nothing; exit with status 1 if docs/fictitious_mass_table.md is out of date")
     args = ap.parse_args(argv)
     text = build()
     if args.check:

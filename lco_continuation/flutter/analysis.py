@@ -43,7 +43,7 @@ class FlutterResult:
         return None if self.flutter is None else self.flutter.frequency_hz
 
     def section(self) -> dict:
-        """results.json ``flutter`` section (shared/CONTRACT.md)."""
+        """results.json ``flutter`` section (docs/contract.md)."""
         U = self.root_locus.speeds
         f = self.flutter
         out = {"speed": None if f is None else f.speed,
@@ -90,14 +90,15 @@ class FlutterResult:
         out["hinge_sweep"] = [] if self.sweep is None else self.sweep.entries()
         return out
 
-    def plot(self):
-        """Root locus figure."""
+    def plot(self, mode_names=(), hide_modes=()):
+        """Root locus figure (plotting.flutter.plot_root_locus)."""
         from ..plotting.flutter import plot_root_locus
-        return plot_root_locus(self.root_locus)
+        return plot_root_locus(self.root_locus, mode_names, hide_modes)
 
-    def plot_vg(self):
+    def plot_vg(self, mode_names=(), hide_modes=()):
+        """V-g and V-f figure (plotting.flutter.plot_vg)."""
         from ..plotting.flutter import plot_vg
-        return plot_vg(self.root_locus, self.pk)
+        return plot_vg(self.root_locus, self.pk, mode_names, hide_modes)
 
     def plot_sweep(self):
         return None if self.sweep is None else self.sweep.plot()
@@ -105,12 +106,19 @@ class FlutterResult:
 
 def flutter_analysis(model, stiffness: float, speeds: Sequence[float],
                      sweep_stiffnesses: Optional[Sequence[float]] = None,
-                     tol: float = 1e-3, pk: bool = True) -> FlutterResult:
+                     tol: float = 1e-3, pk: bool = True, progress=None,
+                     note=lambda text: None) -> FlutterResult:
     """Root locus and p-k of ``model`` at hinge ``stiffness`` over ``speeds`` and, with
-    ``sweep_stiffnesses``, the hinge-stiffness sweep; crossings located to ``tol`` m/s."""
+    ``sweep_stiffnesses``, the hinge-stiffness sweep; crossings located to ``tol`` m/s.
+    ``progress`` wraps the sweep's stiffnesses (:func:`hinge_sweep`), ``note(text)`` is
+    told each step."""
+    note("root locus")
     rl = root_locus(model, stiffness, speeds, tol=tol)
+    note("p-k")
     p = pk_flutter(model, stiffness, speeds, tol=tol) if pk and model.Q is not None else None
-    sw = None if sweep_stiffnesses is None else hinge_sweep(model, sweep_stiffnesses, speeds, tol=tol)
+    note("hinge-stiffness sweep")
+    sw = None if sweep_stiffnesses is None else hinge_sweep(model, sweep_stiffnesses, speeds, tol=tol,
+                                                           progress=progress)
     return FlutterResult(root_locus=rl, pk=p, sweep=sw, stiffness=float(stiffness),
                          b_ref=model.b_ref,
                          k_max=None if model.k is None else float(np.max(model.k)))

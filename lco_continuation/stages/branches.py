@@ -148,17 +148,18 @@ def run(ctx) -> list:
         summary["reason"] = "no control-surface hinge (clean wing): no hinge nonlinearity, no LCO branches"
         ctx.out.write_json("branches_summary.json", summary)
         ctx.log(f"[branches] {summary['reason']}")
-        return []
+        return _with_lowest([], None, (), 0.0, summary["reason"])
     if case.hinge.freeplay_deg == 0.0:
         summary["reason"] = "free-play 0: the hinge is linear, no LCO branches (see the flutter section)"
         ctx.out.write_json("branches_summary.json", summary)
         ctx.log(f"[branches] {summary['reason']}")
-        return []
+        return _with_lowest([], None, (), 0.0, summary["reason"])
     t0 = time.perf_counter()
     model = ctx.model()
     hinge = case.hinge_law()
     speeds = case.flight.speeds.values()
     crossings = _memo_crossings()
+    ctx.note("describing function")
     df = describing_function_branches(model, hinge, speeds, amplitude_max=cfg.amplitude_max,
                                       crossings=crossings)
     t_df = time.perf_counter() - t0
@@ -174,6 +175,7 @@ def run(ctx) -> list:
     lcos = []
     speed_branches = []
     if cfg.method in ("harmonic_balance", "both"):
+        ctx.note(f"harmonic balance: {len(df.families)} describing-function families to trace")
         lcos, _ = trace_branches(model, hinge, speeds, opts, df=df, log=ctx.log)
         speed_branches = lcos
         if cfg.parameter != "speed":
@@ -194,6 +196,7 @@ def run(ctx) -> list:
     if cfg.method in ("describing_function", "both") and cfg.parameter == "speed":
         sections += _df_sections(df, len(sections) + 1)
     t1 = time.perf_counter()
+    ctx.note("lowest LCO speed (IPOPT per branch, Tang's rule)")
     lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
                            ctx.log, artefact)
     ended = [b.id for b in speed_branches if "entered the speed window" in b.status]
@@ -240,7 +243,15 @@ def run(ctx) -> list:
     _plots(ctx, lcos, df if cfg.parameter == "speed" and cfg.method != "harmonic_balance" else None, case,
            flutter_speed if cfg.parameter == "speed" else None,
            ", ".join(str(h) for h in Hs) if Hs else str(H), artefact)
-    return sections
+    return _with_lowest(sections, lowest, artefact, float(speeds[0]), summary["reason"])
+
+
+def _with_lowest(sections, lowest, artefact, speed_start, reason):
+    """The stage's return: its results.json ``branches`` list and the top-level
+    ``lowest_lco_speed`` section (one figure, reporting.answers.lowest_lco_speed)."""
+    from ..pipeline import Sections
+    from ..reporting.answers import lowest_lco_speed
+    return Sections(sections, {"lowest_lco_speed": lowest_lco_speed(lowest, artefact, speed_start, reason)})
 
 
 def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS), invalid_speeds=()):
@@ -249,9 +260,8 @@ def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMON
     import matplotlib.pyplot as plt
     from ..plotting.branches import plot_amplitude
     for name, q in (("branches_amplitude.png", "amplitude"), ("branches_frequency.png", "frequency")):
-        fig, ax = plt.subplots(figsize=(12.5, 6))
+        fig, ax = plt.subplots(figsize=(12.5, 8.5), layout="constrained")
         plot_amplitude(lcos, df, ax=ax, quantity=q, flutter_speed=flutter_speed, invalid_speeds=invalid_speeds,
                        title=f"{case.name}: LCO {'amplitude' if q == 'amplitude' else 'frequency'} "
                              f"(harmonic balance, H = {harmonics})")
-        fig.tight_layout()
         ctx.out.savefig(name, fig)
