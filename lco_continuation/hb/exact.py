@@ -17,7 +17,8 @@ import numpy as np
 from ..model.piecewise import PiecewiseFamily
 from ..periodic.branch import ExactBranch, ExactOptions, OrbitAt, orbit_at, trace_orbits, _certified
 from ..periodic.flows import mirror_symmetric
-from ..periodic.sequence import SwitchingSequence, half_of
+from ..periodic.certificate import certify_segments, excursions
+from ..periodic.sequence import SwitchingSequence, half_of, split_durations
 from ..periodic.switching import SwitchingProblem, phase_zero_time, state_at
 from . import fourier
 from .problem import SPEED
@@ -67,9 +68,44 @@ def seed_orbit(hb, u, p):
     prob = SwitchingProblem(fam, seq, x_scale, 2 * np.pi / hb.omega(u), hb.parameter_scale,
                             float(np.max(np.abs(hb.hinge.breakpoints))), hb.balance_scale)
     orb = prob.solve(x0, dur, value)
-    if orb is None or not _certified(orb)[0]:
+    for _ in range(4):
+        if orb is None:
+            return None
+        good, kbad = _certificate(orb)
+        if good:
+            return prob, orb
+        refined = _with_excursions(orb, kbad)
+        if refined is None:
+            return None
+        prob = prob.with_sequence(refined[0])
+        orb = prob.solve(orb.x0, refined[1], value)
+    return None
+
+
+def _certificate(orbit):
+    seq, rs = orbit.sequence, orbit.regions
+    good, _, kbad = certify_segments(rs.flows, orbit.X, orbit.durations, np.array(seq.regions), rs.breakpoints,
+                                     samples=32 if seq.mirror else 64,
+                                     end_tol=1e-8 * float(np.abs(rs.breakpoints).max()))
+    return good, kbad
+
+
+def _with_excursions(orbit, k):
+    """The sequence and durations of ``orbit`` with the excursions that segment k makes
+    beyond its region inserted (theta crossing a breakpoint and back between two
+    switches), or None if none is found."""
+    seq, rs = orbit.sequence, orbit.regions
+    fl = rs.flows[seq.regions[k]]
+    lo, hi = seq.region_bounds(k, rs.breakpoints)
+    exc = excursions(fl, fl.weights(orbit.X[k]), float(orbit.durations[k]), lo, hi)
+    if not exc:
         return None
-    return prob, orb
+    tau = orbit.durations
+    for t1, t2, side in reversed(exc):
+        tau = split_durations(tau, k, t1, t2)
+        seq = seq.split(k, side)
+        # the later excursions stay in the first part of segment k: split it again
+    return seq, tau
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,9 +142,17 @@ def exact_family(hb, points: Sequence, options: ExactOptions, max_branches: int 
         found.append(br)
         for j, (uj, pj) in enumerate(points):
             if not covered[j]:
-                at = orbit_at(br, hb.parameter_value(pj), hb.theta_peak(uj), 2 * np.pi / hb.omega(uj))
+                at = _orbit_at(br, hb, uj, pj)
                 covered[j] = at.orbit is not None or at.bounded
     return ExactFamily(tuple(found), "" if found else reason)
+
+
+def _orbit_at(branch: ExactBranch, hb, u, p) -> OrbitAt:
+    """The exact orbit of ``branch`` for the balance point (u, p), matched in the
+    balance's own continuation metric (theta in units of the gap, the parameter in
+    units of its scale)."""
+    return orbit_at(branch, hb.parameter_value(p), hb.theta_peak(u), 2 * np.pi / hb.omega(u),
+                    hb.parameter_scale, float(np.max(np.abs(hb.hinge.breakpoints))))
 
 
 def _explained(at: OrbitAt) -> bool:
@@ -121,7 +165,7 @@ def read_orbit(family: ExactFamily, hb, u, p) -> OrbitAt:
     if not family.branches:
         return OrbitAt(None, None, (np.nan, np.nan), family.reason)
     value, peak = hb.parameter_value(p), hb.theta_peak(u)
-    ats = [orbit_at(b, value, peak, 2 * np.pi / hb.omega(u)) for b in family.branches]
+    ats = [_orbit_at(b, hb, u, p) for b in family.branches]
     good = [a for a in ats if a.orbit is not None]
     if good:
         return min(good, key=lambda a: abs(max(abs(a.theta_range[0]), abs(a.theta_range[1])) - peak))

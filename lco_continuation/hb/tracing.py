@@ -319,12 +319,17 @@ def _kept(tr: _Tracer, br) -> np.ndarray:
     return np.arange(idx[0], idx[-1] + 1) if idx.size else np.arange(len(br))
 
 
-def _exact_options(tr: _Tracer) -> ExactOptions:
+def _exact_options(tr: _Tracer, values) -> ExactOptions:
+    """The exact branch's settings: the parameter range of the balance branch's points
+    ``values`` with a tenth of the case's range beyond each end (the exact orbits' folds
+    and grazing points lie near the balance's), within the case's range."""
     if tr.parameter == SPEED:
         lo, hi = float(tr.speeds[0]), float(tr.speeds[-1])
     else:
         lo, hi = (float(x) for x in tr.parameter_range)
-    return ExactOptions(p_min=lo, p_max=hi, theta_max=tr.opts.amplitude_max * tr.delta)
+    margin = 0.1 * (hi - lo)
+    return ExactOptions(p_min=max(lo, float(np.min(values)) - margin), p_max=min(hi, float(np.max(values)) + margin),
+                        theta_max=tr.opts.amplitude_max * tr.delta)
 
 
 @dataclass
@@ -433,7 +438,8 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str, exact_cache=None) -> LCO
     exact = ExactFamily((), "exact orbits not computed (floquet off)")
     if tr.opts.floquet:
         known = exact_cache.get(family, ExactFamily(())) if exact_cache is not None else ExactFamily(())
-        exact = exact_family(hb, [(br.u[i], float(br.p[i])) for i in keep], _exact_options(tr), known=known)
+        exact = exact_family(hb, [(br.u[i], float(br.p[i])) for i in keep], _exact_options(tr, mon["value"]),
+                             known=known)
         if exact_cache is not None:
             exact_cache[family] = exact
         vals = mon["value"]

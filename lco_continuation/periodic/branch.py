@@ -62,7 +62,7 @@ class ExactOptions:
     p_min: float = -np.inf
     p_max: float = np.inf
     theta_max: float = np.inf
-    newton_tol: float = 1e-10
+    newton_tol: float = 1e-9
     event_tol: float = 1e-9
     max_changes: int = 40
 
@@ -129,11 +129,13 @@ def _monitor(problem: SwitchingProblem):
         seq, rs = orb.sequence, orb.regions
         bp = rs.breakpoints
         T = float(np.sum(orb.durations))
-        good, rng, _ = certify_segments(rs.flows, orb.X, orb.durations, np.array(seq.regions), bp,
-                                        samples=32 if seq.mirror else 64,
-                                        end_tol=1e-8 * float(np.abs(bp).max()))
+        good, rng, kbad = certify_segments(rs.flows, orb.X, orb.durations, np.array(seq.regions), bp,
+                                           samples=32 if seq.mirror else 64,
+                                           end_tol=1e-8 * float(np.abs(bp).max()))
         if seq.mirror and good:
             rng = (min(rng[0], -rng[1]), max(rng[1], -rng[0]))
+        if not good:
+            rng = sampled_theta_range(orb)   # not refined: the stop rule ends the piece here
         margin = interior_margin(rs.flows, orb.X, orb.durations, seq, bp)
         exc = [k for k in range(seq.m) if seq.end_level(k) == seq.segment(k)[1]]
         k_short = min(exc, key=lambda k: orb.durations[k]) if exc else None
@@ -142,7 +144,7 @@ def _monitor(problem: SwitchingProblem):
         return {"orbit": orb, "floquet": fq, "certified": float(good), "theta_min": rng[0],
                 "theta_max": rng[1], "margin": margin[0] / float(np.abs(bp).max()),
                 "margin_at": margin[1:], "shortest": shortest, "k_short": k_short,
-                "max_modulus": fq.max_modulus}
+                "max_modulus": fq.max_modulus, "uncertified_segment": kbad}
     return mon
 
 
@@ -165,6 +167,10 @@ def _stop(watch: _Watch, opts: ExactOptions):
             k, t, side = m["margin_at"]
             watch.change = ("split", k, t, side)
             return ("an excursion appears", False)
+        if m["certified"] < 0.5 and m["uncertified_segment"] is not None and \
+                m["uncertified_segment"] == m["k_short"]:
+            watch.change = ("merge", m["k_short"])      # the vanishing excursion, at zero length
+            return ("an excursion vanishes", False)
         if m["certified"] < 0.5:
             watch.change = ("uncertified",)
             return ("switching sequence not certified", False)
@@ -179,7 +185,7 @@ def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> Cont
     return ContinuationOptions(ds=opts.ds, ds_min=opts.ds_min, ds_max=opts.ds_max,
                                max_points=opts.max_points, p_min=opts.p_min / problem.p_scale,
                                p_max=opts.p_max / problem.p_scale, newton_tol=opts.newton_tol,
-                               step_tol=1e-13, newton_max_iter=12, newton_target=4, max_angle=0.3,
+                               step_tol=1e-12, newton_max_iter=12, newton_target=4, max_angle=0.3,
                                detect_branch_points=True, event_tol=opts.event_tol,
                                event_max_iter=60)
 
@@ -247,7 +253,8 @@ def _split_start(problem, before, after, change):
     """The first orbit after an excursion appeared in segment k of ``after`` (beyond the
     grazing point ``before``, the located one): the new sequence seeded by the old
     orbit's crossing times of the level, solved at ``after``'s parameter. Returns
-    ``(problem, orbit, (u, p) behind)`` or None."""
+    ``(problem, orbit, the grazing point in the new unknowns (a zero-length excursion),
+    the direction to go on)`` or None."""
     _, k, t_e, side = change
     orb = after["orbit"]
     seq, rs = orb.sequence, orb.regions
@@ -263,8 +270,8 @@ def _split_start(problem, before, after, change):
         return None
     g = before["orbit"]
     kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
-    behind = new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value)
-    return new, start, behind
+    zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
+    return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
 
 
 def _rotated(orb: SwitchingOrbit, shift: int):
@@ -306,13 +313,16 @@ def _merge_start(problem, before, behind, k, ahead: float = 0.05):
     start = new.orbit(u, p, res)
     if not np.all(start.durations > 0):
         return None
-    return new, start, (zb[:-1], zb[-1])
+    return new, start, zg, step
 
 
 def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction: int, opts: ExactOptions):
-    """The pieces of the branch from ``orbit`` in one direction and how it ended."""
+    """The pieces of the branch from ``orbit`` in one direction and how it ended. Each
+    piece after a sequence change starts with the grazing orbit in its own unknowns,
+    and the piece before it ends with that orbit, so that every parameter value
+    between two pieces is bracketed by one."""
     u0, p0 = problem.pack(orbit.x0, orbit.durations, orbit.value)
-    tangent0 = None
+    tangent0, head = None, []
     pieces: List[_Piece] = []
     for _ in range(opts.max_changes + 1):
         watch = _Watch()
@@ -321,28 +331,30 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
                           events=_events(), stop=_stop(watch, opts))
         if br.end.value == "start_failed":
             return pieces, (BranchEnd.START_FAILED, br.reason)
-        pts = [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
-        sps = [s for s in (_special(sp) for sp in br.special_points) if s is not None]
+        pts = head + [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
         change = watch.change
-        if change is None:
-            pieces.append(_Piece(problem, pts, sps))
-            return pieces, (_ENDS.get(br.end.value, BranchEnd.STEP_COLLAPSE), br.reason)
-        if change[0] == "amplitude":
-            pieces.append(_Piece(problem, pts, sps))
-            return pieces, (BranchEnd.AMPLITUDE_LIMIT, br.reason)
+        if change is None or change[0] == "amplitude":
+            pieces.append(_Piece(problem, pts, _specials(br)))
+            end = BranchEnd.AMPLITUDE_LIMIT if change else _ENDS.get(br.end.value, BranchEnd.STEP_COLLAPSE)
+            return pieces, (end, br.reason)
         after = pts.pop()                           # beyond the grazing point: not an orbit of this sequence
         kind = {"split": "grazing_appears", "merge": "grazing_vanishes"}.get(change[0])
-        graze = [s for s, sp in zip(sps, br.special_points) if sp.type == kind]
-        sps = [s for s in sps if s.value is not None]
-        pieces.append(_Piece(problem, pts, sps))
-        if change[0] == "uncertified":
+        before = _located_monitor(br, kind)
+        if before is None and change[0] == "merge" and len(pts) >= 2:
+            # the excursion reached zero length at the last point (its certificate, not
+            # the duration's sign, ended the piece): that point is the grazing point
+            before = pts.pop()
+        sps = _specials(br, last=len(br) - 2, keep=kind)
+        if change[0] == "uncertified" or before is None:
+            pieces.append(_Piece(problem, pts, sps))
             return pieces, (BranchEnd.NOT_CERTIFIED, f"{br.reason} at {problem.family.parameter} = "
-                            f"{after['orbit'].value:.6g}")
-        before = _located_monitor(br, kind) or pts[-1]
+                            f"{after['orbit'].value:.6g} (segment {after['uncertified_segment']} of "
+                            f"{after['orbit'].sequence})")
+        pieces.append(_Piece(problem, pts + [before], sps))
         if change[0] == "split":
             nxt = _split_start(problem, before, after, change)
         else:
-            last = pts[-1] if pts[-1]["orbit"] is not before["orbit"] or len(pts) < 2 else pts[-2]
+            last = pts[-1]
             nxt = _merge_start(problem, before, last, _k_short(before, change[1]))
         if nxt is None:
             if change[0] == "merge":
@@ -350,10 +362,24 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
                                 f"{before['orbit'].value:.6g}: no excursion left beyond a breakpoint")
             return pieces, (BranchEnd.NOT_CERTIFIED, f"no orbit with the new switching sequence after "
                             f"grazing at {problem.family.parameter} = {before['orbit'].value:.6g}")
-        problem, start, behind = nxt
+        problem, start, zg, tangent0 = nxt
+        head = [dict(before, orbit=problem.orbit(zg[:-1], zg[-1]))]
         u0, p0 = problem.pack(start.x0, start.durations, start.value)
-        tangent0 = np.append(u0, p0) - np.append(*behind)
     return pieces, (BranchEnd.SEQUENCE_CHANGES, f"more than {opts.max_changes} switching-sequence changes")
+
+
+def _specials(br, last: Optional[int] = None, keep: str = "") -> list:
+    """The branch's special points; in the interval ``last`` (which ends beyond a
+    grazing point) only the grazing point of type ``keep`` (the others there are the
+    switching problem's singular turn at grazing, or artefacts of the point beyond)."""
+    out = []
+    for sp in br.special_points:
+        if last is not None and sp.index >= last and sp.type != keep:
+            continue
+        x = _special(sp)
+        if x is not None:
+            out.append(x)
+    return out
 
 
 def _k_short(monitor, k) -> int:
@@ -409,29 +435,38 @@ def _nearest_special(branch: ExactBranch, value: float, types=("fold",)):
 
 
 def orbit_at(branch: ExactBranch, value: float, theta_peak: float, period: float,
-             tol: float = 0.1) -> OrbitAt:
-    """The orbit of ``branch`` at the parameter ``value`` nearest to ``(theta_peak (rad),
-    period (s))`` in relative distance, at most ``tol``: interpolated between the two
-    branch points that bracket ``value`` and corrected by Newton at that value (only
-    the nearest bracket is tried: where a branch folds, another sheet at the same value
-    is another orbit). Where there is none the reason names what bounds the branch (a
-    fold or its end)."""
+             value_scale: float, peak_scale: float, tol: float = 0.1) -> OrbitAt:
+    """The orbit of ``branch`` at the parameter ``value`` that corresponds to a point
+    ``(value, theta_peak (rad), period (s))`` of an approximate branch (the harmonic
+    balance's): the branch point nearest to it in the plane (value / ``value_scale``,
+    theta_peak / ``peak_scale``), then, among the branch intervals within three of it
+    that bracket ``value``, the one nearest in theta_peak, interpolated and corrected by
+    Newton at ``value``. Where no interval near it brackets ``value`` the branch turns
+    before it (a fold) or ends; another sheet of the branch at the same value is another
+    orbit, never taken for it. ``tol``: largest relative difference in theta_peak and
+    period accepted."""
     v = branch.value
-    same = branch.piece[:-1] == branch.piece[1:]
-    brk = np.flatnonzero(same & ((v[:-1] - value) * (v[1:] - value) <= 0))
-    if brk.size == 0:
+    if v.size < 2:
         return OrbitAt(None, None, (np.nan, np.nan), _why_not(branch, value), True)
     peak = branch.theta_peak
-    per = np.array([o.period for o in branch.orbits])
+    d = np.hypot((v - value) / value_scale, (peak - theta_peak) / peak_scale)
+    near = int(np.nanargmin(d))
+    lo, hi = max(near - 3, 0), min(near + 3, v.size - 1)
+    idx = np.arange(lo, hi)
+    same = branch.piece[idx] == branch.piece[idx + 1]
+    brk = idx[same & ((v[idx] - value) * (v[idx + 1] - value) <= 0)]
+    if brk.size == 0:
+        return OrbitAt(None, None, (np.nan, np.nan), _why_not(branch, value), True)
+    per = np.array([branch.orbits[k].period for k in (*brk, *(brk + 1))]).reshape(2, -1)
     w = np.clip((value - v[brk]) / np.where(v[brk + 1] != v[brk], v[brk + 1] - v[brk], 1.0), 0.0, 1.0)
     g_peak = peak[brk] + w * (peak[brk + 1] - peak[brk])
-    g_per = per[brk] + w * (per[brk + 1] - per[brk])
-    dist = np.maximum(np.abs(g_peak / theta_peak - 1), np.abs(g_per / period - 1))
-    j = int(np.argmin(dist))
-    if dist[j] > tol:
+    g_per = per[0] + w * (per[1] - per[0])
+    j = int(np.argmin(np.abs(g_peak - theta_peak)))
+    dist = max(abs(g_peak[j] / theta_peak - 1), abs(g_per[j] / period - 1))
+    if dist > tol:
         return OrbitAt(None, None, (np.nan, np.nan),
-                       f"no exact orbit at {value:.6g} within {tol:.0%} of the balance's theta_peak and "
-                       f"period (nearest {dist[j]:.1%} off); {_why_not(branch, value)}", True)
+                       f"the exact orbit at {value:.6g} is {dist:.1%} off the balance's theta_peak or period "
+                       f"(more than {tol:.0%})", True)
     i, wi = int(brk[j]), float(w[j])
     a, b = branch.orbits[i], branch.orbits[i + 1]
     sol = branch.problems[branch.piece[i]].solve((1 - wi) * a.x0 + wi * b.x0,

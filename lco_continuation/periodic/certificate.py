@@ -99,7 +99,7 @@ def _segment_extreme(fl, w, t, th, dth, is_max: bool, keep: int = 3) -> float:
     return sg * max(best, float(np.max(sg * fl.theta(w, x, order=0)[0])))
 
 
-def _excursions(fl, w, tau, lo, hi, n: int = 4000):
+def excursions(fl, w, tau, lo, hi, n: int = 4000):
     """Sub-intervals of a segment [0, tau] where theta leaves [lo, hi] (sampled at n
     points, crossings refined by bisection): ``[(t_out, t_back, side)]``, side -1 below
     lo, +1 above hi; an excursion still out at tau is not returned (the segment ends on

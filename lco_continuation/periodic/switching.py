@@ -212,15 +212,54 @@ class SwitchingProblem:
         s = segments(rs, self.sequence, x0, tau, jacobian=False)
         return SwitchingOrbit(self.sequence, x0, tau, value, s.X, s.product, rs, float(residual))
 
-    def solve(self, x0, tau, value, options: Optional[ContinuationOptions] = None) -> Optional[SwitchingOrbit]:
-        """Newton at the fixed parameter ``value`` from ``(x0, tau)``; None if it does not
-        converge or a duration is not positive."""
-        opts = options or ContinuationOptions(newton_tol=1e-10, step_tol=1e-13, newton_max_iter=16)
+    def _plain_newton(self, x0, tau, value, tol):
+        opts = ContinuationOptions(newton_tol=tol, step_tol=1e-12, newton_max_iter=30)
         u0, p0 = self.pack(x0, tau, value)
         u, p, ok, res, _ = correct(self.continuation_problem(), u0, p0, opts)
         if not ok:
             return None
         orb = self.orbit(u, p, res)
+        return orb if np.all(orb.durations > 0) else None
+
+    def solve(self, x0, tau, value, tol: float = 1e-9, max_iter: int = 40) -> Optional[SwitchingOrbit]:
+        """Newton at the fixed parameter ``value`` from ``(x0, tau)``; where full steps
+        fail, damped: a step that
+        does not reduce the scaled residual is halved (backtracking, Dennis & Schnabel,
+        Numerical Methods for Unconstrained Optimization, 1983, sec. 6.3) and no
+        duration may shrink by more than 90 % in one step (a rough seed of a short
+        excursion). None if it does not converge to ``tol`` (scaled residual) with
+        positive durations."""
+        plain = self._plain_newton(x0, tau, value, tol)
+        if plain is not None:
+            return plain
+        u, p = self.pack(x0, tau, value)
+        N = self.x_scale.size
+        F, J = self._residual_and_jacobian(u, p)
+        merit = float(np.max(np.abs(F)))
+        for _ in range(max_iter):
+            if not np.isfinite(merit):
+                return None
+            if merit <= tol:
+                break
+            try:
+                du = np.linalg.solve(J[:, :-1], -F)
+            except np.linalg.LinAlgError:
+                return None
+            dt = du[N:]
+            short = dt < 0
+            alpha = min(1.0, float(np.min(0.9 * u[N:][short] / -dt[short]))) if short.any() else 1.0
+            for _ in range(30):
+                F1, J1 = self._residual_and_jacobian(u + alpha * du, p)
+                m1 = float(np.max(np.abs(F1)))
+                if np.isfinite(m1) and m1 < merit:
+                    break
+                alpha *= 0.5
+            else:
+                return None
+            u, F, J, merit = u + alpha * du, F1, J1, m1
+        if merit > tol:
+            return None
+        orb = self.orbit(u, p, merit)
         return orb if np.all(orb.durations > 0) else None
 
 

@@ -91,7 +91,7 @@ def test_orbits_read_from_the_branch_close_under_dop853(section, branch):
     model, hinge = section[0], section[1]
     for value in (8.0, 14.0, 20.0):
         i = int(np.argmin(np.abs(branch.value - value)))
-        at = orbit_at(branch, value, float(branch.theta_peak[i]), branch.orbits[i].period)
+        at = orbit_at(branch, value, float(branch.theta_peak[i]), branch.orbits[i].period, 2.4, hinge.freeplay)
         assert at.orbit is not None, at.reason
         x0 = at.orbit.x0
         xT = _integrate(model, hinge, value, x0, at.orbit.period)
