@@ -3,8 +3,7 @@ a known key) is refused by ``lco check`` quickly and in little memory, measured 
 child process (its CPU time and peak resident memory from getrusage; the wall time is
 bounded loosely, as the machine is shared); duplicate keys are refused with both lines;
 values in messages are cut."""
-import os
-import resource
+import json
 import subprocess
 import sys
 import time
@@ -32,18 +31,29 @@ def _bomb(levels=9, width=9) -> str:
     return "[" + ", ".join(items) + "]"
 
 
+#: runs a command and prints its exit status, stderr, wall and CPU time and peak resident
+#: memory as JSON. A small process of its own: a child's peak memory (ru_maxrss) counts
+#: the pages of the process it was forked from, so measuring from the test process
+#: would add pytest's own memory.
+LAUNCHER = """
+import json, os, subprocess, sys, time
+t0 = time.perf_counter()
+p = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+err = p.stderr.read().decode()
+_, status, usage = os.wait4(p.pid, 0)
+print(json.dumps({"rc": os.waitstatus_to_exitcode(status), "err": err,
+                  "wall": time.perf_counter() - t0, "cpu": usage.ru_utime + usage.ru_stime,
+                  "rss_mb": usage.ru_maxrss / 1024.0}))
+"""
+
+
 def _run_measured(args):
     """(exit status, stderr, wall time s, CPU time s, peak resident memory MB) of a
-    child process, from os.wait4's resource usage."""
-    t0 = time.perf_counter()
-    p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    err = p.stderr.read().decode()          # the message is short: no pipe deadlock
-    _, status, usage = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - t0
-    p.stderr.close()
-    p.returncode = os.waitstatus_to_exitcode(status)
-    cpu = usage.ru_utime + usage.ru_stime
-    return p.returncode, err, wall, cpu, usage.ru_maxrss / 1024.0   # ru_maxrss: KiB on Linux
+    child process, from os.wait4's resource usage (ru_maxrss: KiB on Linux)."""
+    out = subprocess.run([sys.executable, "-S", "-c", LAUNCHER, *args], capture_output=True,
+                         text=True, check=True).stdout
+    m = json.loads(out)
+    return m["rc"], m["err"], m["wall"], m["cpu"], m["rss_mb"]
 
 
 def test_alias_bomb_is_refused_fast_and_small(tmp_path):
@@ -99,15 +109,20 @@ def test_excerpt_of_a_huge_nested_value_is_short():
     assert len(text) <= EXCERPT_CHARS and text.startswith("[[")
 
 
-def test_resource_module_measures_children():
-    """A child that holds 300 MB and spins for 0.5 s of CPU is measured as such (the bomb
-    test's bounds are real measurements)."""
+def test_the_measurement_is_the_childs_own():
+    """A child that holds 300 MB and spins for 0.5 s of CPU is measured as such, and a
+    small child stays small however large the test process is (the bomb test's bounds
+    are real measurements of lco check alone)."""
     rc, err, _, cpu, rss_mb = _run_measured(
         [sys.executable, "-c", "import time\nb = bytearray(300 * 2**20)\nb[::4096] = b'x' * len(b[::4096])\n"
          "t = time.process_time()\nwhile time.process_time() - t < 0.5: pass"])
     assert rc == 0, err
     assert rss_mb > 290 and cpu > 0.5
-    assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0 > 290
+    ballast = bytearray(400 * 2**20)
+    ballast[::4096] = b"x" * len(ballast[::4096])
+    rc, err, _, _, rss_mb = _run_measured([sys.executable, "-c", "pass"])
+    assert rc == 0 and rss_mb < 50, rss_mb
+    del ballast
 
 
 def test_a_bomb_used_as_a_key_is_not_formatted():
