@@ -27,6 +27,7 @@ class Console:
         self.tty = bool(isatty()) if tty is None else tty
         self._lock = threading.Lock()
         self._last_line = time.monotonic()
+        self._counting = 0          # bars writing their own progress lines (not on a terminal)
 
     def log(self, msg: str) -> None:
         """One log line (through the bars on a terminal)."""
@@ -57,20 +58,24 @@ class Console:
         last = t0
         n = 0
         of = f"/{total}" if total else ""
-        for item in iterable:
-            yield item
-            n += 1
-            now = time.monotonic()
-            if now - last >= self.interval:
-                self.log(f"[{desc}] {n}{of}, {now - t0:.0f} s")
-                last = now
+        self._counting += 1
+        try:
+            for item in iterable:
+                yield item
+                n += 1
+                now = time.monotonic()
+                if now - last >= self.interval:
+                    self.log(f"[{desc}] {n}{of}, {now - t0:.0f} s")
+                    last = now
+        finally:
+            self._counting -= 1
 
     @contextmanager
     def activity(self, desc: str):
         """Progress of work that has no count (a solver's iterations, a tracer's
         branches): on a terminal a bar whose elapsed time ticks every second, elsewhere a
         line ``[desc] working, 45 s`` when nothing else was printed for ``interval``
-        seconds. Yields a function that sets the bar's note (e.g. the solver's phase)."""
+        seconds and no counted progress (:meth:`bar`) is running. Yields a function that sets the bar's note (e.g. the solver's phase)."""
         if self.quiet:
             yield lambda note: None
             return
@@ -86,7 +91,7 @@ class Console:
             while not state["stop"].wait(1.0):
                 if bar is not None:
                     bar.set_postfix_str(state["note"], refresh=True)
-                elif time.monotonic() - self._last_line >= self.interval:
+                elif not self._counting and time.monotonic() - self._last_line >= self.interval:
                     note = f" ({state['note']})" if state["note"] else ""
                     self.log(f"[{desc}] working{note}, {time.monotonic() - t0:.0f} s")
 

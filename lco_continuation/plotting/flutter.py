@@ -20,7 +20,7 @@ def _branches(rl, hide_modes):
         if n is not None and n in hide_modes:
             continue
         out.append((j, n, rl.labels[j]))
-    return out
+    return sorted(out, key=lambda e: (e[1] is None, e[1] or 0))
 
 
 def _style(n, label, mode_names, fallback):
@@ -65,8 +65,8 @@ def plot_root_locus(rl, mode_names=(), hide_modes=()):
     ax.set_xlabel("real part, 1/s")
     ax.set_ylabel("frequency, Hz")
     ax.set_title(f"Root locus, K = {rl.stiffness:g} N m/rad, U = {U[0]:g}..{U[-1]:g} m/s, "
-                 f"faint to dark with speed (* flutter, x restabilization){_hidden_note(hide_modes)}",
-                 fontsize=9)
+                 f"faint to dark with speed (* flutter, x restabilization)\n"
+                 f"{_hidden_note(hide_modes).lstrip('; ')}", fontsize=9)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(alpha=0.3)
     return fig
@@ -98,8 +98,8 @@ def plot_vg(rl, pk=None, mode_names=(), hide_modes=()):
     a1.set_ylabel("damping g")
     a2.set_ylabel("frequency, Hz")
     a2.set_xlabel("speed, m/s")
-    a1.set_title(f"V-g and V-f, K = {rl.stiffness:g} N m/rad (lines: root locus; circles: p-k)"
-                 f"{_hidden_note(hide_modes)}", fontsize=9)
+    a1.set_title(f"V-g and V-f, K = {rl.stiffness:g} N m/rad (lines: root locus; circles: p-k)\n"
+                 f"{_hidden_note(hide_modes).lstrip('; ')}", fontsize=9)
     a1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     for a in (a1, a2):
         a.grid(alpha=0.3)

@@ -17,7 +17,7 @@ def _plt():
 
 
 def plot_simulation(sim, response=None, tip_row=None, tip_label="wing-tip deflection",
-                    tip_unit="m", window=None):
+                    tip_unit="m", window=None, family_label=None):
     """Time history of theta/delta (and of the output ``tip_row . xi``), phase plots
     theta/delta vs theta'/delta (and of the output) over the analysis window, and the
     spectrum of theta there. Returns the Figure."""
@@ -84,7 +84,7 @@ def plot_simulation(sim, response=None, tip_row=None, tip_label="wing-tip deflec
             title += f", {response.frequency_hz:.4g} Hz"
         title += f", theta_peak = {response.theta_peak / d:.4g} delta"
         if response.family:
-            title += f" ({response.family})"
+            title += f" (on {family_label or response.family})"
     if sim.status != "completed":
         title += f" [{sim.reason}]"
     fig.suptitle(title, fontsize=10)
@@ -99,8 +99,8 @@ HATCHES = ("//", "\\\\", "xx", "..", "++", "oo", "--", "||")
 def plot_map(result, families=None):
     """Labelled colour map of the response type over speed (x) and theta0/delta (y).
     ``families`` maps a branch's ``family`` text to ``(id, label)`` (plotting.style:
-    "LCO 2 (16.1–17.4 Hz)"): LCO cells on a known family are hatched in its colour and
-    tagged with its name. theta_peak/delta is printed in each cell where cells are
+    "LCO 2 (16.1–17.4 Hz)"): cells whose response lies on a known family are hatched
+    in its colour and tagged with its name. theta_peak/delta is printed in each cell where cells are
     large enough to read. Returns the Figure."""
     plt = _plt()
     from matplotlib.colors import ListedColormap
@@ -111,7 +111,7 @@ def plot_map(result, families=None):
     sp = np.asarray(result.speeds, float)
     th = np.asarray(result.theta0_over_delta, float)
     code = np.array([[LABELS.index(v) for v in row] for row in result.response], float)
-    fig, ax = plt.subplots(figsize=(max(8.0, 0.5 * sp.size + 3), max(3.8, 0.6 * th.size + 2.4)),
+    fig, ax = plt.subplots(figsize=(max(8.0, 0.48 * sp.size + 3.5), max(3.8, 0.65 * th.size + 2.4)),
                            layout="constrained")
     cmap = ListedColormap([COLOURS[k] for k in LABELS])
 
@@ -138,7 +138,7 @@ def plot_map(result, families=None):
                                        edgecolor=family_color(fid), lw=0))
                 txt += f"\nLCO {fid}"
             if text_fits:
-                ax.text(sp[i], yi[j], txt, ha="center", va="center", fontsize=7.5, color="w",
+                ax.text(sp[i], yi[j], txt, ha="center", va="center", fontsize=8.5, color="w",
                         fontweight="bold")
     ax.set_yticks(yi)
     ax.set_yticklabels([f"{v:g}" for v in th])
@@ -146,8 +146,8 @@ def plot_map(result, families=None):
     ax.set_ylabel("theta0 / delta")
     present = [k for k in LABELS if any(k in row for row in result.response)]
     handles = [Patch(color=COLOURS[k], label=k) for k in present]
-    handles += [Patch(facecolor=COLOURS["lco"], hatch=HATCHES[(f - 1) % len(HATCHES)],
-                      edgecolor=family_color(f), label=f"lco on {used[f]}") for f in sorted(used)]
+    handles += [Patch(facecolor="white", hatch=HATCHES[(f - 1) % len(HATCHES)],
+                      edgecolor=family_color(f), label=f"on {used[f]}") for f in sorted(used)]
     ax.legend(handles=handles, fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0),
               frameon=False)
     ax.set_title(f"response map ({result.duration:g} s per response"

@@ -122,8 +122,8 @@ def branches(results: dict, out: Path, freeplay_rad: float, summary: Optional[di
         pts = b.get("points") or []
         s = [p["speed"] for p in pts]
         err = b.get("hb_theta_peak_error")
-        name = (swatch(answers.family_color(b["id"])) if b.get("method") == "harmonic_balance" else "") \
-            + escape(f"LCO {b['id']}" if b.get("method") == "harmonic_balance" else f"DF {b['id']}")
+        name = swatch(answers.family_color(b["id"]), f"LCO {b['id']}") \
+            if b.get("method") == "harmonic_balance" else escape(f"DF {b['id']}")
         rows.append([name, escape(str(b.get("method", "")).replace("_", " ")), escape(str(b.get("harmonics"))),
                      len(pts), sum(1 for p in pts if p.get("exact_orbit")),
                      escape(span(min(s), max(s), "m/s") if s else "–"),
@@ -156,12 +156,20 @@ def _lowest_per_branch(summary: Optional[dict]) -> str:
                            "continuation fold", "relative difference"), numeric=(1, 4, 5)))
 
 
+def _family_ids(results: dict) -> dict:
+    """A harmonic-balance branch's ``family`` text -> "LCO <id>"."""
+    br = results.get("branches") if isinstance(results.get("branches"), list) else []
+    return {b.get("family"): f"LCO {b['id']}" for b in br if b.get("method") == "harmonic_balance"}
+
+
 def simulations(results: dict, out: Path) -> str:
     rows, figs = [], []
+    names = _family_ids(results)
     for i, s in enumerate(results["simulations"]):
+        fam = names.get(s.get("family"), s.get("family")) if s.get("family") else "–"
         rows.append([quantity(s.get("speed"), "m/s"), number(s.get("theta0_over_delta"), 3),
                      s.get("response") or s.get("status", ""), quantity(s.get("frequency_hz"), "Hz"),
-                     number(s.get("theta_peak_over_delta"), 3), s.get("family") or "–"])
+                     number(s.get("theta_peak_over_delta"), 3), fam])
         if s.get("plot"):
             figs.append(figure(out / s["plot"], f"Time response at {quantity(s.get('speed'), 'm/s')}, "
                                f"θ0/δ = {number(s.get('theta0_over_delta'), 3)}: {s.get('response')}."))

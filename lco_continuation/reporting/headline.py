@@ -77,7 +77,7 @@ def lowest_card(results: dict) -> str:
 def family_table(results: dict, freeplay_rad: float) -> str:
     rows = []
     for f in answers.families(results, freeplay_rad):
-        label = swatch(answers.family_color(f["id"])) + escape(f"LCO {f['id']}")
+        label = swatch(answers.family_color(f["id"]), f"LCO {f['id']}")
         rows.append([label, span(*f["frequency_hz"], "Hz", 3) if f["frequency_hz"] else "–",
                      span(*f["speed"], "m/s"), spans(f["stable"], "m/s"),
                      spans(f["unstable"], "m/s"),

@@ -21,7 +21,7 @@ th{background:#f0f0f0}td.num{text-align:right;white-space:nowrap}
 .answer .why{font-size:90%;color:#333}
 .box{border:1px solid #d9a400;background:#fff8e1;border-radius:6px;padding:0.3em 0.9em;margin:0.6em 0}
 .box ul{margin:0.3em 0;padding-left:1.2em}.box li{margin:0.2em 0;font-size:92%}
-.swatch{display:inline-block;width:0.9em;height:0.9em;border-radius:2px;margin-right:0.35em;vertical-align:-0.1em}
+.nw{white-space:nowrap}.swatch{display:inline-block;width:0.9em;height:0.9em;border-radius:2px;margin-right:0.35em;vertical-align:-0.1em}
 figure{margin:0.8em 0}figure img{max-width:100%;height:auto;border:1px solid #eee}
 figcaption{font-size:90%;color:#333;max-width:1100px}
 details{margin:0.5em 0}pre{background:#f4f4f4;padding:0.5em;font-size:85%;overflow:auto}
@@ -68,8 +68,10 @@ def figure(path: Path, caption: str) -> str:
             f"<figcaption>{escape(caption)} <i>({escape(path.name)})</i></figcaption></figure>")
 
 
-def swatch(color: str) -> str:
-    return f'<span class="swatch" style="background:{escape(color)}"></span>'
+def swatch(color: str, text: str = "") -> str:
+    """A colour square and ``text`` beside it, on one line."""
+    return (f'<span class="nw"><span class="swatch" style="background:{escape(color)}"></span>'
+            f"{escape(text)}</span>")
 
 
 def box(title: str, items: Sequence[str]) -> str:

@@ -68,12 +68,13 @@ class SimulationResult:
         return self.x[:, n:2 * n] @ row
 
     def plot(self, response=None, tip_row=None, tip_label="wing-tip deflection", tip_unit="m",
-             window=None):
+             window=None, family_label=None):
         """Time history of theta/delta (and of ``tip_row . xi`` if given), phase plot
-        theta/delta vs theta'/delta, spectrum (see plotting/simulate.py)."""
+        theta/delta vs theta'/delta, spectrum (see plotting/simulate.py); the matching
+        LCO family is named ``family_label`` (default: the response's family text)."""
         from ..plotting.simulate import plot_simulation
         return plot_simulation(self, response=response, tip_row=tip_row, tip_label=tip_label,
-                               tip_unit=tip_unit, window=window)
+                               tip_unit=tip_unit, window=window, family_label=family_label)
 
 
 def theta_scale_of(hinge, theta0: float = 0.0) -> float:

@@ -90,6 +90,7 @@ def run_simulate(ctx) -> list:
     delta, unit = _delta(case)
     branches = _branches(ctx)
     tip_row, tip_label, tip_unit = tip_output(ctx, model)
+    names = _family_names(ctx)
     out = []
     for i, spec in enumerate(ctx.progress(case.simulate, total=len(case.simulate), desc="simulate")):
         system = piecewise_system(model, spec.speed, hinge)
@@ -106,8 +107,9 @@ def run_simulate(ctx) -> list:
             arrays["tip"] = sim.output(tip_row)
         name = f"sim_{i}.npz"
         ctx.out.save_npz(name, **arrays)
-        ctx.out.savefig(f"sim_{i}.png", sim.plot(response=res, tip_row=tip_row,
-                                                 tip_label=tip_label, tip_unit=tip_unit))
+        label = names.get(res.family, (None, None))[1] if res.family else None
+        ctx.out.savefig(f"sim_{i}.png", sim.plot(response=res, tip_row=tip_row, tip_label=tip_label,
+                                                 tip_unit=tip_unit, family_label=label))
         entry = {"speed": spec.speed, "theta0_over_delta": spec.theta0_over_delta,
                  "response": res.response, "frequency_hz": res.frequency_hz,
                  "theta_peak": res.theta_peak, "file": name,

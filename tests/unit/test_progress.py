@@ -80,3 +80,13 @@ def test_piped_run_writes_whole_lines_and_ends_with_the_report(tmp_path):
     report = (tmp_path / "run" / "report.html").resolve()
     assert p.stdout.splitlines()[-1] == f"report: {report}"
     assert report.exists()
+
+
+def test_no_working_line_while_a_bar_counts():
+    out = io.StringIO()
+    c = Console(stream=out, interval=0.4, tty=False)
+    with c.activity("map"):
+        for _ in c.bar(range(3), total=3, desc="map"):
+            time.sleep(0.6)
+    lines = out.getvalue().splitlines()
+    assert lines and not any("working" in ln for ln in lines), lines
