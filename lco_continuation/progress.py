@@ -15,6 +15,15 @@ from contextlib import contextmanager
 from typing import Iterable, Optional
 
 
+def _is_terminal(stream) -> bool:
+    """A terminal with a width (a pseudo-terminal of width 0 cannot show bars)."""
+    import os
+    try:
+        return bool(stream.isatty()) and os.get_terminal_size(stream.fileno()).columns > 0
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
 class Console:
     """Log lines and progress of one run on ``stream`` (stderr by default)."""
 
@@ -23,8 +32,7 @@ class Console:
         self.stream = sys.stderr if stream is None else stream
         self.quiet = quiet
         self.interval = interval
-        isatty = getattr(self.stream, "isatty", lambda: False)
-        self.tty = bool(isatty()) if tty is None else tty
+        self.tty = _is_terminal(self.stream) if tty is None else tty
         self._lock = threading.Lock()
         self._last_line = time.monotonic()
         self._counting = 0          # bars writing their own progress lines (not on a terminal)
@@ -84,7 +92,7 @@ class Console:
         if self.tty:
             from tqdm import tqdm
             bar = tqdm(total=None, desc=desc, leave=False, file=self.stream,
-                       bar_format="{desc}: {elapsed} {postfix}", dynamic_ncols=True)
+                       bar_format="{desc}: {elapsed}{postfix}", dynamic_ncols=True)
         t0 = time.monotonic()
 
         def tick():

@@ -115,11 +115,14 @@ def plot_hinge_sweep(sweep):
     for Kk, wins in zip(K, sweep.windows):
         for a, b in wins:
             a1.plot([Kk, Kk], [a, b], "-", color="0.82", lw=3, zorder=0)
+    from .style import mode_color, mode_number
     origins = sorted({c.origin for c in sweep.flutter if c is not None})
-    for o in origins:
+    for i, o in enumerate(origins):
         sel = np.array([c is not None and c.origin == o for c in sweep.flutter])
-        a1.semilogx(K[sel], sweep.speed[sel], "o", ms=4, label=o)
-        a2.semilogx(K[sel], sweep.frequency_hz[sel], "o", ms=4, label=o)
+        n = mode_number(o)
+        col = mode_color(n) if n is not None else f"C{i % 10}"
+        a1.semilogx(K[sel], sweep.speed[sel], "o", ms=4, color=col, label=o)
+        a2.semilogx(K[sel], sweep.frequency_hz[sel], "o", ms=4, color=col, label=o)
     a1.set_ylim(sweep.speed_range)
     a1.set_xlim(K.min() / 1.1, K.max() * 1.1)
     a1.set_ylabel("flutter speed, m/s")
