@@ -98,7 +98,9 @@ def _edge_of(speed: float, windows: Sequence[Sequence[float]]) -> Optional[list]
 
 
 def _candidate(d: dict, windows, speed_start: float) -> Optional[dict]:
-    """One branch's lowest LCO speed with how it is bounded."""
+    """One branch's lowest LCO speed with how it is bounded: a fold, the edge of a
+    window where the model is not valid, the start of the case's speeds (``speed_start``)
+    or another bound of the optimisation."""
     if d.get("success"):
         speed, method = d["speed"], "optimisation"
         bound = d.get("active_bound")
@@ -108,8 +110,10 @@ def _candidate(d: dict, windows, speed_start: float) -> Optional[dict]:
         return None
     if bound is None:
         kind = "fold"
-    elif bound == "speed_range":
-        kind = "valid_speed_edge" if _edge_of(speed, windows) else "speed_range_start"
+    elif bound == "speed_range" and _edge_of(speed, windows):
+        kind = "valid_speed_edge"
+    elif bound == "speed_range" and math.isclose(speed, speed_start, rel_tol=1e-6):
+        kind = "speed_range_start"
     else:
         kind = str(bound)
     return {"speed": float(speed), "branch": d.get("branch"), "method": method, "kind": kind,

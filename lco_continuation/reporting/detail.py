@@ -116,7 +116,7 @@ def _special_points(sps: list) -> str:
                      for (t, v), n in count.items()) or "–"
 
 
-def branches(results: dict, out: Path, freeplay_rad: float, summary: Optional[dict]) -> str:
+def branches(results: dict, out: Path, summary: Optional[dict]) -> str:
     rows = []
     for b in results["branches"]:
         pts = b.get("points") or []

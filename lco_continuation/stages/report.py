@@ -23,12 +23,12 @@ TITLES = {"modes": "Structural modes", "aero": "Unsteady aerodynamics",
           "branches": "LCO branches", "simulations": "Time responses", "map": "Response map"}
 
 
-def _sections(results: dict, out: Path, freeplay_rad: float, summary: Optional[dict]) -> list:
+def _sections(results: dict, out: Path, summary: Optional[dict]) -> list:
     render = {"modes": lambda: detail.modes(results, out),
               "aero": lambda: detail.aero(results, out),
               "rfa": lambda: detail.rfa(results, out),
               "flutter": lambda: detail.flutter(results, out),
-              "branches": lambda: detail.branches(results, out, freeplay_rad, summary),
+              "branches": lambda: detail.branches(results, out, summary),
               "simulations": lambda: detail.simulations(results, out),
               "map": lambda: detail.response_map(results, out)}
     kinds = {"branches": list, "simulations": list}
@@ -60,7 +60,7 @@ def render(results: dict, case_dump: dict, out_dir: Path, summary: Optional[dict
     title = f"lco_continuation report: {results.get('case')}"
     body = [f"<h1>{escape(title)}</h1>",
             headline.render(results, case_dump, summary, record, freeplay)]
-    body += _sections(results, out, freeplay, summary)
+    body += _sections(results, out, summary)
     body.append('<h2 id="case">Case</h2><details><summary>The case file as read (with defaults)'
                 "</summary><pre>" + escape(yaml.safe_dump(case_dump, sort_keys=False)) + "</pre></details>")
     body.append('<h2 id="run">Run</h2>' + table(_versions(), ("item", "version")))
