@@ -249,29 +249,59 @@ def _grazing_theta(m, detail) -> float:
     return float(rs.breakpoints[seq.segment(k)[1]]) if k is not None else float("nan")
 
 
-def _split_start(problem, before, after, change):
-    """The first orbit after an excursion appeared in segment k of ``after`` (beyond the
-    grazing point ``before``, the located one): the new sequence seeded by the old
-    orbit's crossing times of the level, solved at ``after``'s parameter. Returns
-    ``(problem, orbit, the grazing point in the new unknowns (a zero-length excursion),
-    the direction to go on)`` or None."""
+def _split_start(problem, before, after, change, fractions=(1.0, 0.5, 0.25, 0.1, 0.03, 0.01)):
+    """The first orbit after an excursion appeared in segment k, between the grazing
+    point ``before`` and the point ``after`` beyond it (an orbit of the old sequence that
+    crosses the breakpoint inside segment k): the new sequence seeded by the crossing
+    times of the level on an old-sequence orbit a fraction of the way from ``before`` to
+    ``after`` (all the way first, then closer to the grazing point, until the new orbit
+    is certified with no other extremum beyond its region), solved at its parameter.
+    Returns ``(problem, orbit, the grazing point in the new unknowns (a zero-length
+    excursion), the direction to go on)`` or None."""
     _, k, t_e, side = change
-    orb = after["orbit"]
-    seq, rs = orb.sequence, orb.regions
+    new = problem.with_sequence(after["orbit"].sequence.split(k, side))
+    za = np.append(*problem.pack(after["orbit"].x0, after["orbit"].durations, after["orbit"].value))
+    zb = np.append(*problem.pack(before["orbit"].x0, before["orbit"].durations, before["orbit"].value))
+    check = _monitor(new)
+    for f in fractions:
+        old = after["orbit"] if f == 1.0 else _between(problem, zb, za, f)
+        if old is None:
+            continue
+        start = _split_solve(new, old, k, side)
+        if start is None:
+            continue
+        m = check(*new.pack(start.x0, start.durations, start.value))
+        if m["certified"] > 0.5 and m["margin"] >= 0 and m["shortest"] > 0:
+            g = before["orbit"]
+            kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
+            zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
+            return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
+    return None
+
+
+def _between(problem, zb, za, f):
+    """The old sequence's orbit a fraction ``f`` of the way from ``zb`` to ``za`` (Newton on
+    the hyperplane normal to the secant)."""
+    z = zb + f * (za - zb)
+    u, p, ok, res, _ = correct(problem.continuation_problem(), z[:-1], z[-1],
+                               ContinuationOptions(newton_tol=1e-9, step_tol=1e-12, newton_max_iter=16),
+                               constraint=za - zb)
+    return problem.orbit(u, p, res) if ok else None
+
+
+def _split_solve(new, old: SwitchingOrbit, k: int, side: int):
+    """The new sequence's orbit at ``old``'s parameter, seeded by the times where ``old``
+    crosses the level inside segment k around its extremum there."""
+    seq, rs = old.sequence, old.regions
+    margin, kk, t_e, sd = interior_margin(rs.flows, old.X, old.durations, seq, rs.breakpoints)
+    if kk != k or sd != side or not margin < 0:
+        return None
     fl = rs.flows[seq.regions[k]]
     lo, hi = seq.region_bounds(k, rs.breakpoints)
-    level = hi if side > 0 else lo
-    times = excursion_times(fl, fl.weights(orb.X[k]), float(orb.durations[k]), level, side, t_e)
+    times = excursion_times(fl, fl.weights(old.X[k]), float(old.durations[k]), hi if side > 0 else lo, side, t_e)
     if times is None:
         return None
-    new = problem.with_sequence(seq.split(k, side))
-    start = new.solve(orb.x0, split_durations(orb.durations, k, *times), orb.value)
-    if start is None:
-        return None
-    g = before["orbit"]
-    kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
-    zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
-    return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
+    return new.solve(old.x0, split_durations(old.durations, k, *times), old.value)
 
 
 def _rotated(orb: SwitchingOrbit, shift: int):
@@ -344,6 +374,11 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
             # the excursion reached zero length at the last point (its certificate, not
             # the duration's sign, ended the piece): that point is the grazing point
             before = pts.pop()
+        elif before is None and change[0] == "split" and pts:
+            # the interior extremum was born beyond the breakpoint between the last two
+            # points (no sign change of the margin to locate): the new sequence starts
+            # from the point beyond, the last point stands for the grazing point
+            before = dict(pts[-1], margin_at=(change[1], change[2], change[3]))
         sps = _specials(br, last=len(br) - 2, keep=kind)
         if change[0] == "uncertified" or before is None:
             pieces.append(_Piece(problem, pts, sps))

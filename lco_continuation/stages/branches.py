@@ -170,6 +170,7 @@ def run(ctx) -> list:
     # branch ends at their edge
     artefact = invalid_speed_windows(ctx.results.get("flutter"))
     opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
+                        exact_method=cfg.exact_method,
                         floquet=cfg.floquet, invalid_speeds=artefact)
     sections = []
     lcos = []

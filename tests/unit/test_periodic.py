@@ -74,7 +74,7 @@ def test_exact_fold_within_the_balance_error(section, branch):
     low = brs[int(np.argmin([b.speed.min() for b in brs]))]
     err = hb_error(low)
     hb_fold = min(sp["speed"] for sp in low.special_points
-                  if sp["type"] == "fold" and sp["source"] == "harmonic_balance")
+                  if sp["type"] == "fold" and sp.get("source", "harmonic_balance") == "harmonic_balance")
     folds = [sp.value for sp in branch.special_points if sp.type == "fold"]
     assert folds
     assert min(abs(f - hb_fold) for f in folds) <= max(err, 1e-3) * hb_fold
@@ -96,3 +96,47 @@ def test_orbits_read_from_the_branch_close_under_dop853(section, branch):
         x0 = at.orbit.x0
         xT = _integrate(model, hinge, value, x0, at.orbit.period)
         assert np.linalg.norm(xT - x0) <= 1e-8 * np.linalg.norm(x0)
+
+
+@pytest.fixture(scope="module")
+def both_methods(section):
+    model, hinge = section[0], section[1]
+    point, _ = trace_branches(model, hinge, SPEEDS, TraceOptions(harmonics=9))
+    branch, _ = trace_branches(model, hinge, SPEEDS, TraceOptions(harmonics=9, exact_method="branch"))
+    return point, branch
+
+
+def test_branch_method_certifies_every_point_or_names_the_bound(both_methods):
+    """exact_method "branch": every balance point has an exact orbit with multipliers, or
+    its reason names the fold or the end of the exact branch that bounds it."""
+    _, brs = both_methods
+    total = found = 0
+    for b in brs:
+        total += len(b)
+        found += int(b.shooting_converged.sum())
+        for ok, why in zip(b.shooting_converged, b.exact_reason):
+            assert ok or ("fold" in why or "end of the exact branch" in why or "off the balance" in why), why
+        assert all((s is not None) == ok for s, ok in zip(b.stable, b.shooting_converged))
+    assert found > 0
+
+
+def test_multipliers_equal_a_finite_difference_monodromy(section, branch):
+    """The exact multipliers (product of the segments' exponentials) against central
+    differences of the exact flow over one period (simulate.exact.ExactFlow), at orbits
+    away from grazing."""
+    from lco_continuation.model.piecewise import piecewise_system
+    from lco_continuation.simulate.exact import ExactFlow
+    model, hinge = section[0], section[1]
+    for value in (8.0, 14.0, 20.0):               # away from grazing (the flow map is not smooth there)
+        i = int(np.argmin(np.abs(branch.value - value)))
+        at = orbit_at(branch, value, float(branch.theta_peak[i]), branch.orbits[i].period, 2.4, hinge.freeplay)
+        orb, fq = at.orbit, at.floquet
+        flow = ExactFlow(piecewise_system(model, orb.value, hinge))
+        x0, T = orb.x0, orb.period
+        # each state perturbed in proportion to its own size (the states' scales differ
+        # by orders of magnitude)
+        hs = 1e-6 * np.maximum(np.abs(x0), 1e-3 * np.abs(x0).max())
+        M = np.column_stack([(flow.propagate(x0 + h * e, T).x_end - flow.propagate(x0 - h * e, T).x_end) / (2 * h)
+                             for h, e in zip(hs, np.eye(x0.size))])
+        fd = np.sort(np.abs(np.linalg.eigvals(M)))
+        assert np.allclose(np.sort(np.abs(fq.multipliers)), fd, rtol=1e-5, atol=1e-5)
