@@ -10,12 +10,12 @@ number of harmonics: one per family serves every H.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Optional, Sequence
+from typing import List, Sequence
 
 import numpy as np
 
 from ..model.piecewise import PiecewiseFamily
-from ..periodic.branch import ExactBranch, ExactOptions, OrbitAt, orbit_at, trace_orbits, _certified
+from ..periodic.branch import ExactBranch, ExactOptions, OrbitAt, orbit_at, trace_orbits
 from ..periodic.flows import mirror_symmetric
 from ..periodic.certificate import certify_segments, excursions
 from ..periodic.sequence import SwitchingSequence, half_of, split_durations
@@ -164,7 +164,7 @@ def read_orbit(family: ExactFamily, hb, u, p) -> OrbitAt:
     nearest in theta_peak where several have one)."""
     if not family.branches:
         return OrbitAt(None, None, (np.nan, np.nan), family.reason)
-    value, peak = hb.parameter_value(p), hb.theta_peak(u)
+    peak = hb.theta_peak(u)
     ats = [_orbit_at(b, hb, u, p) for b in family.branches]
     good = [a for a in ats if a.orbit is not None]
     if good:

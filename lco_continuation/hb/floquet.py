@@ -1,80 +1,40 @@
-"""Exact periodic orbits by shooting on the exact piecewise-linear flow, and their
-Floquet multipliers.
-
-The flow is H5's :class:`~lco_continuation.simulate.exact.ExactFlow` (matrix
-exponentials between the switching times, located to machine precision). Because the
-hinge moment is continuous, the saltation matrix at every switch is the identity and
-the monodromy matrix is the product of the regions' exponentials, which the flow returns
-as its Jacobian (Leine & Nijmeijer 2004, sec. 3.5). Shooting (Seydel, Practical
-Bifurcation and Stability Analysis, 3rd ed., sec. 7.3) solves
-``phi_T(x0) - x0 = 0`` with the phase condition ``(x0 - x_ref) . f(x_ref) = 0``,
-Newton on (x0, T) with the monodromy in the Jacobian. The Floquet multipliers are the
-eigenvalues of the monodromy; the one closest to 1 is the trivial one (the orbit's
-tangent) and is left out of the stability verdict.
-
-Two routes to the exact orbit:
-
-* :func:`shoot` -- Newton on the flow map of the exact flow from any guess (robust;
-  each iteration integrates one period and locates every switch).
-* :func:`switching_orbit` -- the orbit as a boundary-value problem whose unknowns are
-  the state at the first switch and the durations of the segments between switches
-  (multiple shooting with the switching times as unknowns; cf. the exact harmonic
-  balance of piecewise-linear systems by switching times, and Leine & Nijmeijer 2004,
-  sec. 3.4), seeded with the harmonic-balance switching phases. Each segment is one
-  augmented matrix exponential ``expm([[A_r, c_r], [0, 0]] tau)`` (Moler & Van Loan
-  2003), its derivative in tau the vector field at the segment's end, the monodromy
-  the product of the segments' exponentials. From a harmonic-balance seed it converges
-  in two or three Newton steps. Its switching sequence is an assumption; the result is
-  therefore certified by one period of the exact flow from ``state0`` (same switches,
-  return within ``certify_tol``), and :func:`exact_orbit` falls back on :func:`shoot`
-  where the certificate fails.
+"""The exact periodic orbit at one harmonic-balance point, solved at the point's
+parameter (``branches.exact_method: pointwise``): the switching-time problem (state at
+the first switch and segment durations as unknowns, closed-form segments on the region
+flows of periodic/flows.py) seeded by the balance's switching phases or by the
+neighbouring points' orbits along the branch, the sequence adapted where an excursion
+beyond a gap edge appears or vanishes, each result certified segment by segment
+(periodic/certificate.py). Where Newton fails at the point's parameter (next to a fold)
+the parameter is freed with one duration held; where that fails too, a seed relaxed on
+the exact flow, and shooting on the exact flow (periodic/shooting.py). Floquet
+multipliers: the eigenvalues of the product of the segments' exponentials (the
+saltation matrices of a continuous vector field are the identity; Leine & Nijmeijer
+2004, sec. 3.5). The family-wide alternative, exact branches continued as a problem of
+their own, is periodic/branch.py with hb/exact.py.
 """
 from __future__ import annotations
-
-from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
 
 from ..model.piecewise import piecewise_system
-from ..model import modal
+from ..periodic.certificate import certify_segments
+from ..periodic.certificate import excursions as _excursions
+from ..periodic.flows import mirror_symmetric, region_flows
+from ..periodic.floquet import ordered_multipliers as _ordered_multipliers
+from ..periodic.orbit import PeriodicOrbit
+from ..periodic.shooting import shoot as _shoot_flow
+from .exact import balance_switches
 
 
-@dataclass(frozen=True, eq=False)
-class PeriodicOrbit:
-    """``state0`` (N,) at phase zero, ``period`` (s), ``multipliers`` (N,) complex with
-    the trivial one first, ``max_modulus`` of the others, ``stable`` (max_modulus < 1),
-    ``theta_peak`` (rad, max |theta| over the orbit), ``theta_range`` (min, max),
-    ``converged``, the final relative ``residual`` |phi_T(x0) - x0| / |x0|, Newton
-    ``iterations`` and, if not converged, the ``reason``; ``method`` "flow"
-    (:func:`shoot`) or "switching" (:func:`exact_orbit`'s switching-time Newton) and
-    the ``monodromy`` matrix at ``state0``; ``parameter_value``: the continuation
-    parameter (physical units) where :func:`exact_orbit` had to free it, else None;
-    ``sequence`` = (state at the first switch, segment durations, regions, breakpoint
-    index of each switch) of a switching-time orbit (a seed for the next point);
-    ``half_multipliers``: for a mirror-symmetric orbit solved on its half period, the
-    eigenvalues nu of the half-period product P (the multipliers are nu^2; the trivial
-    one is nu = -1): a real multiplier through +1 with nu = +1 breaks the symmetry
-    (pitchfork to a pair of asymmetric orbits), with nu = -1 it is a fold of symmetric
-    orbits."""
+def shoot(model, hinge, speed: float, x_guess, period_guess: float, tol: float = 1e-10,
+          max_iter: int = 15, flow=None) -> PeriodicOrbit:
+    """:func:`~lco_continuation.periodic.shooting.shoot` on the exact flow of ``model``
+    with ``hinge`` at ``speed`` (m/s), or on ``flow`` if given."""
+    return _shoot_flow(flow if flow is not None else _flow(model, speed, hinge), x_guess, period_guess,
+                       tol=tol, max_iter=max_iter)
 
-    state0: np.ndarray
-    period: float
-    multipliers: np.ndarray
-    max_modulus: float
-    stable: bool
-    theta_peak: float
-    theta_range: tuple
-    converged: bool
-    residual: float
-    iterations: int
-    reason: str = ""
-    method: str = "flow"
-    monodromy: Optional[np.ndarray] = None
-    parameter_value: Optional[float] = None
-    sequence: Optional[tuple] = None
-    half_multipliers: Optional[np.ndarray] = None
+
 
 
 def _flow(model, speed, hinge):
@@ -82,103 +42,10 @@ def _flow(model, speed, hinge):
     return ExactFlow(piecewise_system(model, speed, hinge))
 
 
-def orbit_theta(flow, x0, period, samples: int = 512):
-    """(min, max) of theta over one period of the exact flow (see :func:`theta_extremes`)."""
-    t = np.linspace(0.0, period, samples + 1)
-    res = flow.propagate(x0, period, t_eval=t, states=False)
-    return theta_extremes(res.t, res.theta, res.theta_dot)
 
 
-def theta_extremes(t, theta, theta_dot):
-    """(min, max) of theta from samples of theta and theta' over one period: at the
-    extreme sample, the cubic Hermite interpolant on the neighbouring interval where
-    theta' changes sign is maximized (error O(h^4))."""
-    out = []
-    for sgn in (-1.0, 1.0):
-        y = sgn * theta
-        j = int(np.argmax(y[:-1]))
-        best = y[j]
-        for a in (j - 1, j):
-            b = a + 1
-            if a < 0 or b >= y.size:
-                continue
-            da, db = sgn * theta_dot[a], sgn * theta_dot[b]
-            if not (da >= 0 >= db):
-                continue
-            h = t[b] - t[a]
-            # Hermite cubic p(s), s in [0, 1]: p' = 0 from a quadratic
-            ya, yb, ma, mb = y[a], y[b], h * da, h * db
-            c1, c2 = ma, 3 * (yb - ya) - 2 * ma - mb
-            c3 = 2 * (ya - yb) + ma + mb
-            roots = np.roots([3 * c3, 2 * c2, c1]) if abs(c3) + abs(c2) > 0 else np.array([])
-            for s_ in roots:
-                if abs(s_.imag) < 1e-12 and 0 <= s_.real <= 1:
-                    s_ = s_.real
-                    best = max(best, ya + c1 * s_ + c2 * s_ ** 2 + c3 * s_ ** 3)
-        out.append(sgn * best)
-    return out[0], out[1]
 
 
-def shoot(model, hinge, speed: float, x_guess, period_guess: float, tol: float = 1e-10,
-          max_iter: int = 15, flow=None) -> PeriodicOrbit:
-    """Exact periodic orbit of ``model`` with ``hinge`` at ``speed`` (m/s) near
-    ``(x_guess, period_guess)`` (e.g. the harmonic-balance orbit); Newton converges when
-    the relative return error is below ``tol``."""
-    flow = flow if flow is not None else _flow(model, speed, hinge)
-    sys = flow.system
-    N = sys.n_states
-    xref = np.asarray(x_guess, float).copy()
-    fref = sys.rhs(xref)
-    x, T = xref.copy(), float(period_guess)
-    scale = np.linalg.norm(xref) or 1.0
-    res_norm, it, reason = np.inf, 0, ""
-    Mono = None
-    for it in range(1, max_iter + 1):
-        r = flow.propagate(x, T, jacobian=True, states=False)
-        if r.status != "completed":
-            reason = f"the flow stopped ({r.status})"
-            break
-        Mono = r.jacobian
-        res = r.x_end - x
-        res_norm = float(np.linalg.norm(res) / scale)
-        if res_norm < tol:
-            break
-        fT = sys.rhs(r.x_end)
-        Jac = np.zeros((N + 1, N + 1))
-        Jac[:N, :N] = Mono - np.eye(N)
-        Jac[:N, N] = fT
-        Jac[N, :N] = fref
-        rhs = -np.concatenate([res, [fref @ (x - xref)]])
-        try:
-            d = np.linalg.solve(Jac, rhs)
-        except np.linalg.LinAlgError:
-            reason = "singular shooting Jacobian"
-            break
-        # damp steps that would change the period by more than 20 %
-        lam = min(1.0, 0.2 * T / abs(d[N])) if d[N] != 0 else 1.0
-        x = x + lam * d[:N]
-        T = T + lam * d[N]
-        if not T > 0:
-            reason = "the period became negative"
-            break
-    else:
-        reason = f"no convergence in {max_iter} Newton iterations (residual {res_norm:.3g})"
-    converged = res_norm < tol
-    if converged:
-        reason = ""
-    if Mono is None or not np.all(np.isfinite(Mono)):
-        mult = np.full(N, np.nan + 0j)
-        if converged:
-            converged, reason = False, "the monodromy overflowed"
-    else:
-        mult = _ordered_multipliers(Mono)
-    maxmod = float(np.max(np.abs(mult[1:]))) if N > 1 else 0.0
-    try:
-        rng = orbit_theta(flow, x, T) if converged else (np.nan, np.nan)
-    except ValueError:
-        rng = (np.nan, np.nan)
-    return PeriodicOrbit(x, T, mult, maxmod, bool(maxmod < 1.0), float(max(abs(rng[0]), abs(rng[1]))),
-                         rng, converged, res_norm, it, reason, "flow", Mono)
 
 
 def finite_difference_monodromy(flow, x0, period, eps: float = 1e-7) -> np.ndarray:
@@ -193,96 +60,10 @@ def finite_difference_monodromy(flow, x0, period, eps: float = 1e-7) -> np.ndarr
     return M
 
 
-class RegionFlow:
-    """Closed-form flow of ``x' = A x + c`` on one region of a piecewise-affine system
-    by the balanced eigendecomposition ``A = V diag(lam) V^-1`` (Parlett & Reinsch 1969
-    balancing): ``x(t) = x_eq + Re(V (e^{lam t} * u))``, ``u = V^-1 (x - x_eq)``,
-    ``x_eq = -A^-1 c``, so that ``theta(t) = C x_eq + Re(sum_j w_j e^{lam_j t})`` with
-    ``w = (C V) * u``. ``ok`` is False where the closed form is unreliable (eigenvector
-    matrix condition above ``max_condition``, or A singular with c along its null
-    space). ``modes`` (:class:`~lco_continuation.model.modal.Modes`) may be shared by
-    regions with the same A."""
-
-    def __init__(self, A, c, C, modes=None, max_condition: float = 1e8):
-        self.A, self.c, self.C = A, c, C
-        md = modes if modes is not None else modal.modes(A)
-        lam, V, Vinv = md.lam, md.V, md.Vinv
-        self.lam, self.V, self.Vinv = lam, V, Vinv
-        self.ok = md.usable(max_condition)
-        self.x_eq = np.zeros(A.shape[0])
-        if np.any(c):
-            # x_eq through the modes: u_eq = -c~ / lam (a zero eigenvalue with forcing
-            # along it has no equilibrium)
-            cm = Vinv @ c
-            small = np.abs(lam) <= 1e-10 * max(float(np.abs(lam).max()), 1.0)
-            if np.any(small & (np.abs(cm) > 1e-12 * np.abs(cm).max())):
-                self.ok = False
-            else:
-                ue = -cm / np.where(small, 1.0, lam)
-                ue[small] = 0.0
-                self.x_eq = (V @ ue).real
-        self.g = C @ V
-        self.theta_eq = float(C @ self.x_eq)
-
-    def transition(self, tau: float) -> np.ndarray:
-        """expm(A tau), real (N, N)."""
-        return ((self.V * np.exp(self.lam * tau)) @ self.Vinv).real
-
-    def advance(self, x, tau: float) -> np.ndarray:
-        return self.x_eq + (self.V @ (np.exp(self.lam * tau) * (self.Vinv @ (x - self.x_eq)))).real
-
-    def weights(self, x) -> np.ndarray:
-        """w (N,) with theta(t) = theta_eq + Re(sum w e^{lam t}) from the state x at t = 0."""
-        return self.g * (self.Vinv @ (x - self.x_eq))
-
-    def theta(self, w, t, order: int = 2):
-        """theta and its derivatives up to ``order`` at the times t (array)."""
-        E = np.exp(np.asarray(t, float).reshape(-1, 1) * self.lam)
-        if order == 0:
-            return [self.theta_eq + (E @ w).real]
-        Wk = w[:, None] * self.lam[:, None] ** np.arange(order + 1)
-        V = (E @ Wk).real
-        V[:, 0] += self.theta_eq
-        return [V[:, k] for k in range(order + 1)]
-
-    def curvature_bound(self, w, tau: float) -> float:
-        """An upper bound of |theta''| over [0, tau]: sum |w_j| |lam_j|^2 max(1, e^{Re lam_j tau})."""
-        return float(np.sum(np.abs(w) * np.abs(self.lam) ** 2 *
-                            np.maximum(1.0, np.exp(np.minimum(self.lam.real * tau, 700.0)))))
 
 
-def region_flows(system, max_condition: float = 1e8, known=None, scale=None):
-    """One :class:`RegionFlow` per region of ``system``; regions with the same matrix
-    share its eigendecomposition, ``known`` (A.tobytes() -> modal.Modes) supplies
-    decompositions already computed (the harmonic balance's A_ref), ``scale`` a
-    balancing scale (modal.modes)."""
-    out, cache = [], dict(known or {})
-    C = np.asarray(system.C, float)
-    for A, c in zip(system.A, system.c):
-        A = np.asarray(A, float)
-        key = A.tobytes()
-        if key not in cache:
-            cache[key] = modal.modes(A, scale)
-        out.append(RegionFlow(A, np.asarray(c, float), C, cache[key], max_condition))
-    return out
 
 
-def mirror_symmetric(system, rtol: float = 1e-12) -> bool:
-    """Is the piecewise-affine ``system`` symmetric under x -> -x (region r mapped on
-    region R-1-r: breakpoints b_i = -b_{R-2-i}, A_r = A_{R-1-r}, c_r = -c_{R-1-r}), as
-    with a symmetric free-play or bilinear hinge?"""
-    bp = np.asarray(system.breakpoints, float)
-    scale = float(np.abs(bp).max()) if bp.size else 1.0
-    if bp.size == 0 or np.max(np.abs(bp + bp[::-1])) > rtol * scale:
-        return False
-    R = len(system.A)
-    for r in range(R):
-        A, Am = np.asarray(system.A[r]), np.asarray(system.A[R - 1 - r])
-        c, cm = np.asarray(system.c[r]), np.asarray(system.c[R - 1 - r])
-        if np.max(np.abs(A - Am)) > rtol * np.abs(A).max() or \
-                np.max(np.abs(c + cm)) > rtol * max(float(np.abs(c).max()), 1e-300):
-            return False
-    return True
 
 
 def half_wave(q, harmonics: int, rtol: float = 1e-9) -> bool:
@@ -488,158 +269,12 @@ def switching_orbit(flows, x0, durations, regions, levels, tol: float = 1e-11,
     return x0, tau, p, X, P, ok, err, it
 
 
-def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 64,
-                     max_depth: int = 14, end_tol: float = 0.0):
-    """Proof that each segment of a switching-time orbit stays in its region.
-
-    On segment k the distances of theta to the region's breakpoints, d(t) >= 0, are
-    sampled with their derivatives (``samples`` per period of the orbit, at least 8 per
-    segment and 8 per cycle of the fastest mode contributing to theta'). On a sample interval [t_a, t_b], |theta''| <= K_ab = sum_j |w_j lam_j^2|
-    max(e^{Re lam_j t_a}, e^{Re lam_j t_b}) (theta = theta_eq + Re sum w_j e^{lam_j t},
-    :class:`RegionFlow`; the bound of each interval, so fast decaying modes excited at a
-    switch count only where they are alive), hence d(t_a + s) >= d(t_a) + d'(t_a) s -
-    K_ab s^2 / 2 from either end: the interval is inside when both concave bounds are
-    positive up to its midpoint (a segment end on a breakpoint must leave or enter it
-    transversally). Intervals that fail are bisected up to ``max_depth`` times;
-    ``end_tol`` (rad) is how far from its breakpoint a segment may end (the switching
-    residual). Returns ``(certified, (theta_min, theta_max), k)`` with the extremes of
-    theta over the orbit (:func:`_segment_extreme`) and the first segment not certified
-    (None if all are)."""
-    bp = np.asarray(breakpoints, float)
-    T = float(np.sum(durations))
-    lo_best, hi_best = np.inf, -np.inf
-    samples_k = []
-    for k, r in enumerate(regions):
-        fl = flows[r]
-        tau = float(durations[k])
-        w = fl.weights(X[k])
-        # at least 8 samples per cycle of the fastest mode that contributes to theta'
-        # (a switch excites the high modes: ripples near the peak)
-        wl = np.abs(w * fl.lam)
-        sig = wl >= 1e-4 * wl.max() if wl.size and wl.max() > 0 else np.zeros(wl.size, bool)
-        fmax = float(np.abs(fl.lam.imag[sig]).max()) / (2 * np.pi) if sig.any() else 0.0
-        n = int(min(4096, max(8, np.ceil(samples * tau / T), np.ceil(8 * tau * fmax))))
-        t = np.linspace(0.0, tau, n + 1)
-        th, dth, _ = fl.theta(w, t)
-        lo = bp[r - 1] if r > 0 else None
-        hi = bp[r] if r < bp.size else None
-        for b, sg in ((lo, 1.0), (hi, -1.0)):
-            if b is None:
-                continue
-            if not _inside(fl, w, t, sg * (th - b), sg * dth, b, sg, max_depth, end_tol):
-                return False, (np.nan, np.nan), k
-        samples_k.append((fl, w, t, th, dth))
-    # the extremes: refined on the segments whose extreme samples are within 5 % of the
-    # range of the orbit's extreme samples (the others cannot hold the extreme)
-    smin = np.array([v[3].min() for v in samples_k])
-    smax = np.array([v[3].max() for v in samples_k])
-    span = float(smax.max() - smin.min())
-    for k in np.flatnonzero(smin <= smin.min() + 0.05 * span):
-        lo_best = min(lo_best, _segment_extreme(*samples_k[k], False))
-    for k in np.flatnonzero(smax >= smax.max() - 0.05 * span):
-        hi_best = max(hi_best, _segment_extreme(*samples_k[k], True))
-    return True, (lo_best, hi_best), None
 
 
-def _segment_extreme(fl, w, t, th, dth, is_max: bool, keep: int = 3) -> float:
-    """The largest (``is_max``) or smallest theta on a segment from its samples: the
-    end samples and, of the sample intervals where theta' changes sign the right way,
-    the ``keep`` with the most extreme samples, each refined by Newton iterations on
-    theta' = 0 safeguarded by the shrinking bracket (all at once; a ripple of the high
-    modes may put the extreme sample on a neighbouring local extremum)."""
-    sg = 1.0 if is_max else -1.0
-    y, dy = sg * th, sg * dth
-    best = float(max(y[0], y[-1]))
-    idx = np.flatnonzero((dy[:-1] > 0) & (dy[1:] < 0))
-    if idx.size == 0:
-        return sg * float(max(best, y.max()))
-    idx = idx[np.argsort(-np.maximum(y[idx], y[idx + 1]))[:keep]]
-    best = max(best, float(np.max(y[idx])), float(np.max(y[idx + 1])))
-    lo, hi = t[idx].copy(), t[idx + 1].copy()
-    dlo, dhi = dy[idx], dy[idx + 1]
-    x = lo - dlo * (hi - lo) / (dhi - dlo)
-    # theta is stationary at the root: a location error dt changes it by theta'' dt^2 / 2
-    tol = 1e-9 * max(float(t[-1]), 1e-300)
-    for _ in range(12):
-        _, d1, d2 = fl.theta(w, x)
-        d1, d2 = sg * d1, sg * d2
-        left = d1 > 0                       # the root lies above x
-        lo, hi = np.where(left, x, lo), np.where(left, hi, x)
-        nz = d2 != 0
-        xn = np.where(nz, x - d1 / np.where(nz, d2, 1.0), 0.5 * (lo + hi))
-        bad = ~np.isfinite(xn) | (xn <= lo) | (xn >= hi)
-        xn = np.where(bad, 0.5 * (lo + hi), xn)
-        done = np.abs(xn - x) <= tol
-        x = xn
-        if np.all(done):
-            break
-    return sg * max(best, float(np.max(sg * fl.theta(w, x, order=0)[0])))
 
 
-def _excursions(fl, w, tau, lo, hi, n: int = 4000):
-    """Sub-intervals of a segment [0, tau] where theta leaves [lo, hi] (sampled at n
-    points, crossings refined by bisection): ``[(t_out, t_back, side)]``, side -1 below
-    lo, +1 above hi; an excursion still out at tau is not returned (the segment ends on
-    the breakpoint)."""
-    from scipy.optimize import brentq
-    t = np.linspace(0.0, tau, n + 1)
-    th = fl.theta(w, t, order=0)[0]
-    out = []
-    for b, side in ((lo, -1), (hi, 1)):
-        if b is None:
-            continue
-        dist = side * (th - b)                 # > 0 outside
-        dist[0] = dist[-1] = -abs(dist[0]) - 1e-300
-        s_ = dist > 0
-        ups = np.flatnonzero(~s_[:-1] & s_[1:])
-        downs = np.flatnonzero(s_[:-1] & ~s_[1:])
-        f = lambda x: side * (fl.theta(w, [x], order=0)[0][0] - b)
-        for a in ups:
-            c = downs[downs >= a]
-            if c.size == 0:
-                continue
-            c = c[0]
-            try:
-                t1 = brentq(f, t[a], t[a + 1], xtol=1e-15 * tau)
-                t2 = brentq(f, t[c], t[c + 1], xtol=1e-15 * tau)
-            except ValueError:
-                continue
-            if 0 < t1 < t2 < tau:
-                out.append((t1, t2, side))
-    return sorted(out)
 
 
-def _inside(fl, w, t, d, dd, b, sg, depth, end_tol):
-    """Are the distances d(t) (>= 0 wanted, 0 only at a segment end, within
-    ``end_tol``) positive between the samples t? (Concave bounds with the interval's
-    curvature bound from both ends of each interval, all intervals at once; the
-    undecided ones are bisected.)"""
-    tol = 64 * np.finfo(float).eps * (abs(b) + float(np.abs(w).sum()) + abs(fl.theta_eq))
-    end_tol = max(end_tol, tol)
-    if d[0] < -end_tol or d[-1] < -end_tol or (d.size > 2 and np.any(d[1:-1] <= tol)):
-        return False
-    a2 = np.abs(w) * np.abs(fl.lam) ** 2
-    rl = fl.lam.real
-    ta, tb, da, db, pa, pb = t[:-1], t[1:], d[:-1], d[1:], dd[:-1], dd[1:]
-    for _ in range(depth + 1):
-        half = 0.5 * (tb - ta)
-        # |theta''| on [ta, tb]: each mode's |w lam^2| e^{Re lam t} at its larger end
-        K = np.exp(np.minimum(np.where(rl > 0, tb[:, None], ta[:, None]) * rl[None, :], 700.0)) @ a2
-        qa = da + pa * half - 0.5 * K * half * half
-        qb = db - pb * half - 0.5 * K * half * half
-        open_ = ~((qa > 0) & (qb > 0))
-        if not open_.any():
-            return True
-        ta, tb, da, db, pa, pb, half = (x[open_] for x in (ta, tb, da, db, pa, pb, half))
-        tm = ta + half
-        thm, dthm, _ = fl.theta(w, tm)
-        dm, pm = sg * (thm - b), sg * dthm
-        if np.any(dm <= tol):
-            return False
-        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
-        da, db = np.concatenate([da, dm]), np.concatenate([dm, db])
-        pa, pb = np.concatenate([pa, pm]), np.concatenate([pm, pb])
-    return False
 
 
 def exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, refine_harmonics: int = 27,
@@ -1002,23 +637,6 @@ def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2, start=None):
                          (X[0].copy(), tau.copy(), np.array(regions), np.array(ilev)))
 
 
-def balance_switches(hb, u, p):
-    """The balance's switching sequence over one period: ``(phases, durations, regions,
-    levels)`` -- the phases (rad) where theta crosses a breakpoint, the durations (s)
-    of the segments that start there, each segment's region and the breakpoint index
-    crossed at its start (empty arrays if theta crosses none)."""
-    from . import fourier
-    q = hb.coefficients(u)
-    bp = np.asarray(hb.hinge_at(p).breakpoints, float)
-    ph = fourier.crossing_phases(q, hb.harmonics, bp)
-    if ph.size < 2:
-        e = np.zeros(0, int)
-        return ph, np.zeros(0), e, e
-    th = fourier.sample_matrix(hb.harmonics, ph) @ q
-    ilev = np.argmin(np.abs(th[:, None] - bp[None, :]), axis=1)
-    mid = 0.5 * (ph + np.append(ph[1:], ph[0] + 2 * np.pi))
-    regions = np.searchsorted(bp, fourier.sample_matrix(hb.harmonics, mid) @ q)
-    return ph, np.diff(np.append(ph, ph[0] + 2 * np.pi)) / hb.omega(u), regions, ilev
 
 
 def balance_sequence(hb, u, p):
@@ -1244,9 +862,3 @@ def _refined_sequence(flows, X, tau, regions, ilev, kbad, bp):
     return np.array(new_reg), np.array(new_lev), np.array(new_dur)
 
 
-def _ordered_multipliers(Mono, mult=None):
-    """Eigenvalues of the monodromy (or ``mult`` if given), the trivial one (closest to
-    1) first."""
-    mult = np.linalg.eigvals(Mono) if mult is None else np.asarray(mult)
-    i = int(np.argmin(np.abs(mult - 1.0)))
-    return np.concatenate([[mult[i]], np.delete(mult, i)])

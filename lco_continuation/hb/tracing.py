@@ -16,7 +16,7 @@ import numpy as np
 
 from ..continuation import ContinuationOptions, Event, continuation_both_ways
 from ..continuation.algorithm import correct
-from ..periodic.branch import ExactOptions, _certified
+from ..periodic.branch import ExactOptions
 from .exact import ExactFamily, exact_family, phase_zero_state, read_orbit
 from .floquet import _flow, balance_sequence, exact_orbit
 from .problem import SPEED, HarmonicBalance
@@ -740,7 +740,6 @@ def _to_lco_exact_branch(tr: _Tracer, hb, br, bid: int, family: str, exact_cache
     ExactFamily) carries them from one H to the next."""
     keep = _kept(tr, br)
     mon = {k: np.asarray(v)[keep] for k, v in br.monitor.items()}
-    n = keep.size
     hb_peak = np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"]))
     sps = _balance_specials(tr, br)
     exact = ExactFamily((), "exact orbits not computed (floquet off)")

@@ -287,7 +287,7 @@ def phase_zero_time(orbit: SwitchingOrbit) -> float:
 def state_at(orbit: SwitchingOrbit, t: float) -> np.ndarray:
     """The state ``t`` seconds after the first switch (0 <= t < period)."""
     seq, flows = orbit.sequence, orbit.regions.flows
-    x, sign, left = orbit.x0.copy(), 1.0, float(t)
+    sign, left = 1.0, float(t)
     for lap in range(2 if seq.mirror else 1):
         for k, r in enumerate(seq.regions):
             tau = float(orbit.durations[k])
