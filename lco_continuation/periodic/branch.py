@@ -25,7 +25,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..continuation import ContinuationOptions, Event, continuation, correct
+from ..continuation import ContinuationOptions, End, Event, continuation, correct
 from .certificate import certify_segments, excursion_times, interior_margin, segment_times
 from .floquet import Floquet, floquet, stability_change
 from .sequence import merged_durations, split_durations
@@ -190,9 +190,9 @@ def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> Cont
                                event_max_iter=60)
 
 
-_ENDS = {"parameter_range": BranchEnd.PARAMETER_RANGE, "max_points": BranchEnd.MAX_POINTS,
-         "step_collapse": BranchEnd.STEP_COLLAPSE, "start_failed": BranchEnd.START_FAILED,
-         "closed_loop": BranchEnd.CLOSED_LOOP}
+_ENDS = {End.PARAMETER_RANGE: BranchEnd.PARAMETER_RANGE, End.MAX_POINTS: BranchEnd.MAX_POINTS,
+         End.STEP_COLLAPSE: BranchEnd.STEP_COLLAPSE, End.START_FAILED: BranchEnd.START_FAILED,
+         End.CLOSED_LOOP: BranchEnd.CLOSED_LOOP}
 
 
 @dataclass
@@ -359,13 +359,13 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         br = continuation(problem.continuation_problem(), u0, p0, _continuation_options(opts, problem),
                           direction=direction, tangent0=tangent0, monitor=_monitor(problem),
                           events=_events(), stop=_stop(watch, opts))
-        if br.end.value == "start_failed":
+        if br.end is End.START_FAILED:
             return pieces, (BranchEnd.START_FAILED, br.reason)
         pts = head + [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
         change = watch.change
         if change is None or change[0] == "amplitude":
             pieces.append(_Piece(problem, pts, _specials(br)))
-            end = BranchEnd.AMPLITUDE_LIMIT if change else _ENDS.get(br.end.value, BranchEnd.STEP_COLLAPSE)
+            end = BranchEnd.AMPLITUDE_LIMIT if change else _ENDS.get(br.end, BranchEnd.STEP_COLLAPSE)
             return pieces, (end, br.reason)
         after = pts.pop()                           # beyond the grazing point: not an orbit of this sequence
         kind = {"split": "grazing_appears", "merge": "grazing_vanishes"}.get(change[0])

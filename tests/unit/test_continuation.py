@@ -97,3 +97,17 @@ def test_correct_at_fixed_parameter():
     # with u held instead: p = u - u^3
     u, p, ok, res, _ = correct(cubic(), [1.2], 0.0, constraint=[1.0, 0.0])
     assert ok and u[0] == 1.2 and p == pytest.approx(1.2 - 1.2 ** 3, abs=1e-12)
+
+
+def test_end_is_recorded_as_an_enum():
+    """How a branch ended, for callers that branch on it: parameter range, maximum
+    number of points, the stop rule, a start that does not converge, a joined branch."""
+    from lco_continuation.continuation import End
+    opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=-1.0, p_max=1.0)
+    assert continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts, direction=-1).end is End.PARAMETER_RANGE
+    assert continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts.with_(max_points=5)).end is End.MAX_POINTS
+    stop = continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts, stop=lambda v: ("enough", True))
+    assert stop.end is End.STOP_RULE and stop.reason == "enough"
+    bad = ContinuationProblem(lambda u, p: np.array([u[0] ** 2 + 1.0]), lambda u, p: np.array([[2 * u[0], 0.0]]), 1)
+    assert continuation(bad, [0.3], 0.0, opts).end is End.START_FAILED
+    assert continuation_both_ways(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts).end is End.JOINED
