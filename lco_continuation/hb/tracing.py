@@ -797,7 +797,7 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
             out.append(lco)
         elif all(options.invalid_window(U) is not None for U in fam.speed):
             log(f"[branches] DF {fam.id} ({fam.mode}) lies wholly in the speed windows where the model "
-                f"is not valid ({list(options.invalid_speeds)}): no branch")
+                f"is not valid ({', '.join(f'{lo:.2f}-{hi:.2f}' for lo, hi in options.invalid_speeds)} m/s): no branch")
     return out, df
 
 

@@ -205,7 +205,7 @@ def run(ctx) -> list:
         lowest["artefact_warning"] = (
             f"branch(es) {ended} end where they enter a speed window where the linear model is "
             f"unstable only through the RFA's extrapolation beyond the tabulated k "
-            f"({[list(w) for w in artefact]} m/s): "
+            f"({', '.join(f'{lo:.2f}-{hi:.2f}' for lo, hi in artefact)} m/s): "
             "their LCOs may continue below that window's edge, where this model cannot tell "
             "(tabulate higher k, or rfa.dissipative); the lowest LCO speed is not determined there")
         ctx.log(f"[branches] warning: {lowest['artefact_warning']}")
