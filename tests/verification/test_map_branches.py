@@ -57,12 +57,11 @@ def _artefact_windows(res):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "known disagreement: map cells classified 'lco' at 80, 90 and 150 m/s (LCO 2, 16-17 Hz, "
-    "theta_peak 1.01-1.06 delta) lie on points of branch 2 whose exact orbits are unstable "
-    "(Floquet moduli 1.04-2.6 per period; Neimark-Sacker at 96.32 and 145.19 m/s): the "
-    "responses there are probably quasi-periodic (tori born at those points) that the 2 s "
-    "window classifies as LCOs, or the orbits' multipliers near grazing are wrong; not "
-    "settled (docs/nonlinear.md)"))
+    "known disagreement: map cells classified 'lco' at 80, 90 and 150 m/s (16-17 Hz, "
+    "theta_peak 1.01-1.06 delta) lie next to points of the 16 Hz branch whose exact orbits "
+    "are unstable (Floquet moduli 1.1-2.6, the same from both exact-orbit methods); the "
+    "responses are another attractor (tori from the Neimark-Sacker points or asymmetric "
+    "LCOs from the symmetry-breaking points), not traced yet (docs/nonlinear.md)"))
 def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     """The same on the reference wing (cases/bae2004_wing_freeplay.yaml, free-play, its
     map: 24 speeds x 5 initial angles, 2 s each): LCO 1 (~15 Hz) and LCO 2 (~55 Hz)
