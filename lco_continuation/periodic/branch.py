@@ -309,22 +309,30 @@ def _rotated(orb: SwitchingOrbit, shift: int):
     return orb.sequence.rotated(shift), orb.X[shift].copy(), np.roll(orb.durations, -shift)
 
 
+#: what :func:`_merge_start` returns where the orbit no longer crosses a breakpoint
+LEAVES_SWITCHING = "leaves switching"
+
+
 def _merge_start(problem, before, behind, k, ahead: float = 0.05):
     """The first orbit after the excursion of segment k vanished at the located grazing
     point ``before`` (``behind``: the last orbit before it): the sequence rotated so
     that k is inside and segments k-1, k, k+1 joined; the new branch is entered a
     fraction ``ahead`` of the last step beyond the grazing point (on the hyperplane
     normal to the step: at the grazing point itself the interior extremum touches the
-    breakpoint). Returns ``(problem, orbit, (u, p) behind)``, or None where the joined
-    sequence stays in one region (no excursion left: the branch ends)."""
+    breakpoint). Returns ``(problem, orbit, the grazing point in the new unknowns, the
+    direction to go on)``; :data:`LEAVES_SWITCHING` where the joined sequence stays in
+    one region (no excursion left: the branch ends); None where the joined sequence has
+    no orbit there."""
     seq = before["orbit"].sequence
     if seq.m < 3:
-        return None
+        return LEAVES_SWITCHING
     shift = (k - 1) % seq.m
     rseq = seq.rotated(shift)
     mseq = rseq.merged(1)
-    if mseq is None or len(set(mseq.full().regions)) < 2:
-        return None             # the orbit stays in one region: it no longer switches
+    if mseq is None:
+        return None
+    if len(set(mseq.full().regions)) < 2:
+        return LEAVES_SWITCHING
     new = problem.with_sequence(mseq)
 
     def mapped(m):
@@ -336,7 +344,7 @@ def _merge_start(problem, before, behind, k, ahead: float = 0.05):
         return None
     z = zg + ahead * step
     u, p, ok, res, _ = correct(new.continuation_problem(), z[:-1], z[-1],
-                               ContinuationOptions(newton_tol=1e-10, step_tol=1e-13, newton_max_iter=16),
+                               ContinuationOptions(newton_tol=1e-9, step_tol=1e-12, newton_max_iter=16),
                                constraint=step)
     if not ok:
         return None
@@ -391,12 +399,13 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         else:
             last = pts[-1]
             nxt = _merge_start(problem, before, last, _k_short(before, change[1]))
+        if nxt is LEAVES_SWITCHING:
+            return pieces, (BranchEnd.GRAZING, f"grazing at {problem.family.parameter} = "
+                            f"{before['orbit'].value:.6g}: no excursion left beyond a breakpoint")
         if nxt is None:
-            if change[0] == "merge":
-                return pieces, (BranchEnd.GRAZING, f"grazing at {problem.family.parameter} = "
-                                f"{before['orbit'].value:.6g}: no excursion left beyond a breakpoint")
             return pieces, (BranchEnd.NOT_CERTIFIED, f"no orbit with the new switching sequence after "
-                            f"grazing at {problem.family.parameter} = {before['orbit'].value:.6g}")
+                            f"grazing at {problem.family.parameter} = {before['orbit'].value:.6g} "
+                            f"({'the excursion vanishing' if change[0] == 'merge' else 'an excursion appearing'})")
         problem, start, zg, tangent0 = nxt
         head = [dict(before, orbit=problem.orbit(zg[:-1], zg[-1]))]
         u0, p0 = problem.pack(start.x0, start.durations, start.value)
