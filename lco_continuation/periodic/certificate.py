@@ -78,24 +78,9 @@ def _segment_extreme(fl, w, t, th, dth, is_max: bool, keep: int = 3) -> float:
         return sg * float(max(best, y.max()))
     idx = idx[np.argsort(-np.maximum(y[idx], y[idx + 1]))[:keep]]
     best = max(best, float(np.max(y[idx])), float(np.max(y[idx + 1])))
-    lo, hi = t[idx].copy(), t[idx + 1].copy()
-    dlo, dhi = dy[idx], dy[idx + 1]
-    x = lo - dlo * (hi - lo) / (dhi - dlo)
     # theta is stationary at the root: a location error dt changes it by theta'' dt^2 / 2
-    tol = 1e-9 * max(float(t[-1]), 1e-300)
-    for _ in range(12):
-        _, d1, d2 = fl.theta(w, x)
-        d1, d2 = sg * d1, sg * d2
-        left = d1 > 0                       # the root lies above x
-        lo, hi = np.where(left, x, lo), np.where(left, hi, x)
-        nz = d2 != 0
-        xn = np.where(nz, x - d1 / np.where(nz, d2, 1.0), 0.5 * (lo + hi))
-        bad = ~np.isfinite(xn) | (xn <= lo) | (xn >= hi)
-        xn = np.where(bad, 0.5 * (lo + hi), xn)
-        done = np.abs(xn - x) <= tol
-        x = xn
-        if np.all(done):
-            break
+    x = _stationary(fl, w, t[idx].copy(), t[idx + 1].copy(), sg, iterations=12,
+                    tol=1e-9 * max(float(t[-1]), 1e-300))
     return sg * max(best, float(np.max(sg * fl.theta(w, x, order=0)[0])))
 
 
@@ -176,14 +161,15 @@ def segment_times(fl, w, tau: float, period: float, samples: int = 64) -> np.nda
     return np.linspace(0.0, tau, n + 1)
 
 
-def _stationary(fl, w, lo, hi, sg: float, iterations: int = 30):
+def _stationary(fl, w, lo, hi, sg: float, iterations: int = 30, tol=None):
     """Times in the brackets (lo, hi) (arrays) where sg theta' goes from + to -:
-    Newton on theta' = 0 safeguarded by the shrinking bracket, all at once."""
+    Newton on theta' = 0 safeguarded by the shrinking bracket, all at once, to ``tol``
+    (s; default 1e-15 of the latest bracket end)."""
     _, dlo, _ = fl.theta(w, lo)
     _, dhi, _ = fl.theta(w, hi)
     dlo, dhi = sg * dlo, sg * dhi
     x = lo - dlo * (hi - lo) / np.where(dhi != dlo, dhi - dlo, 1.0)
-    tol = 1e-15 * max(float(np.max(hi)), 1e-300)
+    tol = 1e-15 * max(float(np.max(hi)), 1e-300) if tol is None else tol
     for _ in range(iterations):
         _, d1, d2 = fl.theta(w, x)
         d1, d2 = sg * d1, sg * d2
