@@ -269,7 +269,7 @@ def _finished(client, futures, no_worker_timeout: float):
         try:
             wait(list(pending), timeout=POLL_INTERVAL, return_when="FIRST_COMPLETED")
         except (TimeoutError, cancelled_error):
-            pass
+            pass                # a poll: finished, cancelled and lost rows are told apart below
         ready = sorted((f for f in pending if f.status != "pending"), key=futures.get)
         pending.difference_update(ready)
         for fut in ready:
