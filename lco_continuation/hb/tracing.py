@@ -687,8 +687,8 @@ def _exact_specials(tr: _Tracer, family: ExactFamily, lo: float, hi: float) -> l
             seen.add(key)
             orb = sp.orbit
             rng = sp.theta_range
-            d = {"type": sp.type, "source": "exact", "speed": tr_speed(tr, sp.value),
-                 "exact_speed": tr_speed(tr, sp.value), "frequency_hz": 1.0 / orb.period,
+            d = {"type": sp.type, "source": "exact", "speed": _speed_of(tr, sp.value),
+                 "exact_speed": _speed_of(tr, sp.value), "frequency_hz": 1.0 / orb.period,
                  "theta_peak": float(max(abs(rng[0]), abs(rng[1]))), "located": bool(sp.located)}
             if sp.type == "grazing":
                 d["detail"] = sp.detail
@@ -703,7 +703,7 @@ def _exact_specials(tr: _Tracer, family: ExactFamily, lo: float, hi: float) -> l
     return out
 
 
-def tr_speed(tr: _Tracer, value: float) -> float:
+def _speed_of(tr: _Tracer, value: float) -> float:
     """The speed (m/s) at the continuation parameter ``value`` (physical units)."""
     return float(value) if tr.parameter == SPEED else float(tr.fixed_speed)
 

@@ -78,11 +78,6 @@ class RegionFlow:
         V[:, 0] += self.theta_eq
         return [V[:, k] for k in range(order + 1)]
 
-    def curvature_bound(self, w, tau: float) -> float:
-        """An upper bound of |theta''| over [0, tau]: sum |w_j| |lam_j|^2 max(1, e^{Re lam_j tau})."""
-        return float(np.sum(np.abs(w) * np.abs(self.lam) ** 2 *
-                            np.maximum(1.0, np.exp(np.minimum(self.lam.real * tau, 700.0)))))
-
     # -- derivatives in a parameter of A and c ---------------------------------------------
     def modal_perturbation(self, dA) -> np.ndarray:
         """V^-1 A' V for a derivative ``dA`` of A (the Frechet derivative's kernel)."""
