@@ -85,7 +85,7 @@ def load(args):
     from lco_continuation.cases import load_case
     from lco_continuation.model import AeroelasticModel
     if args.synthetic:
-        from lco_continuation.section.model import typical_section_model
+        from lco_continuation.api import typical_section_model
         case = load_case(ROOT / "cases" / "conner1997_typical_section.yaml")
         model = synthetic_model(typical_section_model(case))
         return case, model, np.arange(2.0, 26.01, 0.25)

@@ -28,6 +28,7 @@ import numpy as np  # noqa: E402
 from lco_continuation.cases import load_case  # noqa: E402
 from lco_continuation.model import AeroelasticModel, piecewise_system  # noqa: E402
 from lco_continuation.simulate import ExactFlow, classify, response_map, simulate  # noqa: E402
+from lco_continuation.stages.map_rows import dask_map  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,7 +37,7 @@ def _model(case, run):
     if run is not None:
         return AeroelasticModel.from_npz(Path(run) / "model.npz")
     if case.model == "typical_section":
-        from lco_continuation.section import typical_section_model
+        from lco_continuation.api import typical_section_model
         return typical_section_model(case)
     raise SystemExit("a wing needs --run DIR with model.npz (lco run CASE --out DIR --only rfa)")
 
@@ -96,7 +97,8 @@ def main():
                   if a.speeds else m.speeds.values())
         th0 = list(a.theta0) if a.theta0 else list(m.theta0_over_delta)
         t0 = time.perf_counter()
-        res = response_map(model, hinge, speeds, th0, duration, workers=a.workers)
+        mapper = dask_map(lambda s, row: None, workers=a.workers) if a.workers else map
+        res = response_map(model, hinge, speeds, th0, duration, map=mapper)
         wall = time.perf_counter() - t0
         print(f"map {len(speeds)} speeds x {len(th0)} initial amplitudes = {len(speeds) * len(th0)} "
               f"responses, workers {a.workers or 1}: {wall:.1f} s wall (incl. cluster start)")

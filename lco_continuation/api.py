@@ -23,8 +23,10 @@ from typing import Iterable, Mapping, Optional, Union
 from .cases import CaseError, CaseSpec, load_case, parse_case
 from .pipeline import RUN_RECORD, STAGES, run_case
 from .preflight import check_out_dir, check_run_files, check_scheduler, scheduler_timeout
+from .stages.options import rfa_options
 
-__all__ = ["load_case", "parse_case", "changed", "run", "Run", "STAGES", "CaseError"]
+__all__ = ["load_case", "parse_case", "changed", "run", "Run", "STAGES", "CaseError",
+           "typical_section_model"]
 
 
 def _set(data: dict, path: str, value) -> None:
@@ -114,3 +116,17 @@ def run(case: Union[CaseSpec, str, Path], out, only: Optional[Iterable[str]] = N
     record = (Path(out) / RUN_RECORD)
     stages = json.loads(record.read_text()).get("stages", {}) if record.exists() else {}
     return Run(case=spec, out=Path(out), results=results, stages=stages)
+
+
+def typical_section_model(case: CaseSpec, rfa=None):
+    """:class:`~lco_continuation.model.AeroelasticModel` of a ``model: typical_section``
+    case in memory (no run folder): :func:`lco_continuation.section.section_model` at the
+    case's hinge stiffness, ``aero.reduced_frequencies``, density and Mach number, with the
+    RFA fitted by the case's ``rfa`` section (or the given
+    :class:`~lco_continuation.rfa.RFAModel` ``rfa``)."""
+    from .section import section_model
+    if case.model != "typical_section":
+        raise ValueError("typical_section_model needs a case with model: typical_section")
+    return section_model(case.typical_section, case.hinge.stiffness,
+                         case.aero.reduced_frequencies, case.flight.density, case.flight.mach,
+                         rfa=rfa if rfa is not None else rfa_options(case.rfa), name=case.name)

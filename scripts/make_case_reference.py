@@ -17,7 +17,7 @@ from lco_continuation.cases.load import MAX_FILE_BYTES
 from lco_continuation.cases.schema import CaseSpec
 from lco_continuation.cases.yaml_reader import MAX_DEPTH, MAX_VALUES
 from lco_continuation.preflight import SCHEDULER_TIMEOUT
-from lco_continuation.simulate.maps import NO_WORKER_TIMEOUT
+from lco_continuation.stages.map_rows import NO_WORKER_TIMEOUT
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = ROOT / "docs" / "case_reference.md"

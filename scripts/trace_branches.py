@@ -71,7 +71,7 @@ def main(argv=None):
     if (out / "model.npz").exists():
         model = AeroelasticModel.from_npz(out / "model.npz")
     elif case.model == "typical_section":
-        from lco_continuation.section.model import typical_section_model
+        from lco_continuation.api import typical_section_model
         model = typical_section_model(case)
     else:
         sys.exit(f"{out / 'model.npz'} not found: run `lco run {a.case} --out {a.out} --only rfa` first")

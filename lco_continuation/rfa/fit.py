@@ -16,8 +16,8 @@ element's largest magnitude, times the user's weight of that reduced frequency.
 """
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import Optional, Sequence
+from dataclasses import dataclass, replace
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.linalg import lstsq, null_space
@@ -333,19 +333,34 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     return best
 
 
-def fit_rfa(k, Q, spec=None, weights=None, note=lambda text: None) -> RFAModel:
-    """Fit by a case's ``rfa`` section (:class:`~lco_continuation.cases.analysis.RFA`);
-    the default section when ``spec`` is None; ``note(text)`` is told each phase."""
-    if spec is None:
-        from ..cases.analysis import RFA
-        spec = RFA()
-    w = weights if weights is not None else getattr(spec, "weights", None)
-    if spec.method == "roger":
-        return roger(k, Q, lag_roots=spec.lag_roots, n_roots=spec.n_lags,
-                     exact_k=spec.exact_k, weights=w)
-    return minimum_state(k, Q, n_lags=spec.n_lags, lag_roots=spec.lag_roots,
-                         exact_k=spec.exact_k, weights=w, optimize_lags=spec.optimize_lags,
-                         balance_rounds=getattr(spec, "balance_rounds", 0),
-                         dissipative=getattr(spec, "dissipative", False),
-                         optimize_iterations=getattr(spec, "optimize_iterations", 1500),
-                         note=note)
+@dataclass(frozen=True)
+class RFAOptions:
+    """How :func:`fit_rfa` fits: ``method`` "minimum_state" (Karpel) or "roger";
+    ``n_lags`` lag states (minimum-state) or lag roots (Roger); the other fields as
+    :func:`minimum_state` names them. The defaults are the case file's ``rfa`` defaults."""
+    method: str = "minimum_state"
+    n_lags: int = 8
+    lag_roots: Optional[Tuple[float, ...]] = None
+    optimize_lags: bool = True
+    optimize_iterations: int = 1500
+    balance_rounds: int = 2
+    dissipative: bool = False
+    exact_k: Optional[float] = None
+    weights: Optional[Tuple[float, ...]] = None
+
+    def __post_init__(self):
+        if self.method not in ("minimum_state", "roger"):
+            raise ValueError(f"method: expected 'minimum_state' or 'roger', got {self.method!r}")
+
+
+def fit_rfa(k, Q, options: RFAOptions = RFAOptions(), note=lambda text: None) -> RFAModel:
+    """Fit the table ``Q(ik)`` (nk, n, n) at reduced frequencies ``k`` as ``options``
+    say; ``note(text)`` is told each phase."""
+    o = options
+    if o.method == "roger":
+        return roger(k, Q, lag_roots=o.lag_roots, n_roots=o.n_lags,
+                     exact_k=o.exact_k, weights=o.weights)
+    return minimum_state(k, Q, n_lags=o.n_lags, lag_roots=o.lag_roots,
+                         exact_k=o.exact_k, weights=o.weights, optimize_lags=o.optimize_lags,
+                         balance_rounds=o.balance_rounds, dissipative=o.dissipative,
+                         optimize_iterations=o.optimize_iterations, note=note)

@@ -60,8 +60,10 @@ def _in_vacuo(GM, GK):
 
 
 def section_structure(spec, hinge_stiffness: float) -> SectionStructure:
-    """Structural model of a :class:`~lco_continuation.cases.structure.TypicalSection`
-    ``spec`` with flap spring ``hinge_stiffness`` (N m/rad, whole span) for the modal
+    """Structural model of the section whose parameters ``spec`` holds (attributes
+    semichord, elastic_axis, hinge_position, span, plunge_mass, static_moment_alpha,
+    static_moment_beta, inertia_alpha, inertia_beta, stiffness_plunge, stiffness_pitch,
+    damping_ratios, as the case's ``typical_section`` section names them), with flap spring ``hinge_stiffness`` (N m/rad, whole span) for the modal
     damping (module docstring)."""
     b, a, c, L = spec.semichord, spec.elastic_axis, spec.hinge_position, spec.span
     Sb = spec.static_moment_beta

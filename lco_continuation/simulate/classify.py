@@ -260,13 +260,26 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
                     reason=f"repeats after {what} (mismatch {err:.1e})", **base)
 
 
-def match_branch(response: Response, speed: float, branches: Sequence[dict],
+@dataclass(frozen=True, eq=False)
+class BranchCurve:
+    """A continued LCO branch as responses are matched against it: ``speed`` (m/s),
+    ``frequency_hz`` and ``theta_peak`` (rad) per point (NaN where unknown), ``stable``
+    per point (True, False or None), its ``family`` and ``branch`` id."""
+    family: Optional[str]
+    branch: object
+    speed: np.ndarray
+    frequency_hz: np.ndarray
+    theta_peak: np.ndarray
+    stable: tuple
+
+
+def match_branch(response: Response, speed: float, branches: Sequence[BranchCurve],
                  tolerance: float = 0.05) -> Optional[dict]:
     """The continued branch an LCO lies on: the branch point (linearly interpolated in
-    speed between neighbouring points of results.json ``branches``) closest in
-    fundamental frequency and theta_peak, if both agree within ``tolerance``
-    (relative). Returns {family, branch, speed, frequency_hz, theta_peak,
-    frequency_error, amplitude_error, stable} (errors relative) or None."""
+    speed between neighbouring points of ``branches``) closest in fundamental frequency
+    and theta_peak, if both agree within ``tolerance`` (relative). Returns {family,
+    branch, speed, frequency_hz, theta_peak, frequency_error, amplitude_error, stable}
+    (errors relative) or None."""
     if response.response not in ("lco", "periodic") or not branches:
         return None
     f = response.fundamental_hz or response.frequency_hz
@@ -275,22 +288,21 @@ def match_branch(response: Response, speed: float, branches: Sequence[dict],
         return None
     best = None
     for br in branches:
-        pts = br.get("points") or []
-        for p, q in zip(pts[:-1], pts[1:]):
-            s0, s1 = p.get("speed"), q.get("speed")
-            if s0 is None or s1 is None or not min(s0, s1) <= speed <= max(s0, s1):
+        s, fr, th = br.speed, br.frequency_hz, br.theta_peak
+        for j in range(s.size - 1):
+            s0, s1 = s[j], s[j + 1]
+            if not (np.isfinite(s0) and np.isfinite(s1) and min(s0, s1) <= speed <= max(s0, s1)):
                 continue
             w = 0.0 if s1 == s0 else (speed - s0) / (s1 - s0)
-            try:
-                fb = (1 - w) * p["frequency_hz"] + w * q["frequency_hz"]
-                ab = (1 - w) * p["theta_peak"] + w * q["theta_peak"]
-            except (KeyError, TypeError):
+            fb = (1 - w) * fr[j] + w * fr[j + 1]
+            ab = (1 - w) * th[j] + w * th[j + 1]
+            if not (np.isfinite(fb) and np.isfinite(ab)):
                 continue
             ef, ea = (f - fb) / fb, (a - ab) / ab
             err = max(abs(ef), abs(ea))
             if best is None or err < best[0]:
-                stable = [p.get("stable"), q.get("stable")]
-                best = (err, {"family": br.get("family"), "branch": br.get("id"),
+                stable = br.stable[j], br.stable[j + 1]
+                best = (err, {"family": br.family, "branch": br.branch,
                               "speed": float(speed), "frequency_hz": float(fb),
                               "theta_peak": float(ab), "frequency_error": float(ef),
                               "amplitude_error": float(ea),

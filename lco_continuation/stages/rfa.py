@@ -6,18 +6,19 @@ from __future__ import annotations
 import numpy as np
 
 from ..rfa import fit_rfa
+from .options import rfa_options
 
 
 def run(ctx) -> dict:
     z = ctx.out.load_npz("model.npz")
     k, Q = z["k"], z["Q"]
     spec = ctx.case.rfa
-    w = getattr(spec, "weights", None)
+    w = spec.weights
     if w is not None and len(w) != k.size:
         from ..pipeline import StageFailure
         raise StageFailure(f"rfa.weights: expected {k.size} values (one per "
                            f"aero.reduced_frequencies entry), got {len(w)}")
-    fit = fit_rfa(k, Q, spec, note=ctx.note)
+    fit = fit_rfa(k, Q, rfa_options(spec), note=ctx.note)
     ctx.out.update_npz("model.npz", **fit.arrays())
     ctx.out.savefig("rfa_fit.png", fit.plot())
     out = fit.summary()

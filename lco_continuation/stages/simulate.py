@@ -11,11 +11,12 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from ..simulate.classify import classify, match_branch
+from ..simulate.classify import BranchCurve, ClassifierOptions, classify, match_branch
 from ..simulate.exact import ExactFlow
-from ..simulate.maps import WorkersLost, response_map
+from ..simulate.maps import response_map
 from ..simulate.simulation import simulate
 from ..model.piecewise import piecewise_system
+from .map_rows import RowCache, WorkersLost, dask_map, row_key, serial_map
 
 #: initial angle unit when the hinge is linear (freeplay 0): theta0 = theta0_over_delta x 1 deg
 LINEAR_REFERENCE_ANGLE = math.radians(1.0)
@@ -29,6 +30,22 @@ def _delta(case) -> Tuple[float, str]:
     if d > 0:
         return d, "delta"
     return LINEAR_REFERENCE_ANGLE, "1 deg (linear hinge: theta0_over_delta is in degrees)"
+
+
+def branch_curves(branches) -> list:
+    """:class:`BranchCurve` of each branch in a results.json ``branches`` list (points
+    without a speed, frequency or theta_peak carry NaN there)."""
+    def column(points, name):
+        return np.array([np.nan if p.get(name) is None else float(p[name]) for p in points])
+    out = []
+    for b in branches or []:
+        pts = b.get("points") or []
+        out.append(BranchCurve(family=b.get("family"), branch=b.get("id"),
+                               speed=column(pts, "speed"),
+                               frequency_hz=column(pts, "frequency_hz"),
+                               theta_peak=column(pts, "theta_peak"),
+                               stable=tuple(p.get("stable") for p in pts)))
+    return out
 
 
 def _branches(ctx):
@@ -88,7 +105,7 @@ def run_simulate(ctx) -> list:
     model = ctx.model()
     hinge = case.hinge_law()
     delta, unit = _delta(case)
-    branches = _branches(ctx)
+    branches = branch_curves(_branches(ctx))
     tip_row, tip_label, tip_unit = tip_output(ctx, model)
     names = _family_names(ctx)
     out = []
@@ -149,14 +166,26 @@ def run_map(ctx) -> Optional[dict]:
     delta, unit = _delta(case)
     speeds = spec.speeds.values()
     th0 = [float(v) for v in spec.theta0_over_delta]
+    options = ClassifierOptions()
+    cache = RowCache(ctx.out / ".cache" / "map",
+                     lambda s: row_key(model, hinge, s, th0, spec.duration, None, options, delta))
+    rows = cache.rows(speeds, len(th0))
+    if rows:
+        ctx.log(f"[map] {len(rows)} of {len(speeds)} rows reused from {cache.folder}")
+    if ctx.workers or ctx.scheduler:
+        mapper = dask_map(cache.store, workers=ctx.workers, scheduler=ctx.scheduler,
+                          progress=ctx.progress)
+    else:
+        mapper = serial_map(cache.store, progress=ctx.progress)
     try:
-        result = response_map(model, hinge, speeds, th0, spec.duration, workers=ctx.workers,
-                              scheduler=ctx.scheduler, cache_dir=ctx.out / ".cache" / "map",
-                              progress=ctx.progress, branches=_branches(ctx), theta_ref=delta,
-                              log=ctx.log)
+        result = response_map(model, hinge, speeds, th0, spec.duration, options=options,
+                              theta_ref=delta, branches=branch_curves(_branches(ctx)),
+                              rows=rows, map=mapper)
     except WorkersLost as e:
         from ..pipeline import StageFailure
-        raise StageFailure(f"map: {e}") from None
+        kept = len(cache.rows(speeds, len(th0)))
+        raise StageFailure(f"map: {e.why}: {kept} of {len(speeds)} map rows are done and kept "
+                           f"in {cache.folder}, rerun with a worker to complete") from None
     ctx.out.savefig("map.png", result.plot(_family_names(ctx)))
     ctx.out.save_npz("map.npz", speeds=result.speeds, theta0_over_delta=np.asarray(th0, float),
                      theta_peak=result.theta_peak, frequency_hz=result.frequency_hz,

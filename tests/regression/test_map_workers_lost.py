@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from lco_continuation.simulate.maps import NO_WORKER_TIMEOUT
+from lco_continuation.stages.map_rows import NO_WORKER_TIMEOUT
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", OMP_NUM_THREADS="1")

@@ -14,7 +14,7 @@ from lco_continuation.nonlinear import AsymmetricFreeplay, FreeplayBilinear
 
 @pytest.fixture(scope="module")
 def section():
-    from lco_continuation.section.model import typical_section_model
+    from lco_continuation.api import typical_section_model
     case = load_case("cases/conner1997_typical_section.yaml")
     return typical_section_model(case), case.hinge_law()
 

@@ -1,6 +1,6 @@
 """Response maps: a 2-worker dask.distributed cluster on loopback and a resumed run from
-the row cache give maps identical to the serial run (issue 6, acceptance 4); the
-``simulate`` and ``map`` stages write what docs/contract.md promises."""
+the row cache give maps identical to the serial run; the ``simulate`` and ``map`` stages
+write what docs/contract.md promises."""
 import json
 from pathlib import Path
 
@@ -9,9 +9,10 @@ import pytest
 
 from lco_continuation.cases import load_case, parse_case
 from lco_continuation.pipeline import run_case
-from lco_continuation.section import typical_section_model
+from lco_continuation.api import typical_section_model
 from lco_continuation.simulate.classify import ClassifierOptions
-from lco_continuation.simulate.maps import response_map, row_key
+from lco_continuation.simulate.maps import response_map
+from lco_continuation.stages.map_rows import RowCache, dask_map, row_key, serial_map
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "conner1997_typical_section.yaml"
 SPEEDS = [6.0, 10.0, 16.0]
@@ -41,7 +42,8 @@ def test_two_worker_cluster_equals_serial(section, serial):
     """LocalCluster(n_workers=2, threads_per_worker=1, processes=True) on 127.0.0.1:
     the same labels and bit-identical theta_peak and frequencies."""
     _, model, hinge = section
-    par = response_map(model, hinge, SPEEDS, THETA0, 3.0, workers=2)
+    par = response_map(model, hinge, SPEEDS, THETA0, 3.0,
+                       map=dask_map(lambda x, row: None, workers=2))
     _same(serial, par)
     assert {"decay", "lco"} <= {v for row in serial.response for v in row}
 
@@ -53,7 +55,8 @@ def test_existing_scheduler_equals_serial(section, serial):
     _, model, hinge = section
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster:
-        par = response_map(model, hinge, SPEEDS, THETA0, 3.0, scheduler=cluster.scheduler_address)
+        par = response_map(model, hinge, SPEEDS, THETA0, 3.0,
+                           map=dask_map(lambda x, row: None, scheduler=cluster.scheduler_address))
     _same(serial, par)
 
 
@@ -62,15 +65,24 @@ def test_resume_from_row_cache(section, serial, tmp_path):
     half-written temporary file) and rerun reuses the finished rows and equals the
     uninterrupted map; a changed input (duration) changes every row key."""
     _, model, hinge = section
-    cache = tmp_path / "cache"
-    response_map(model, hinge, SPEEDS[:2], THETA0, 3.0, cache_dir=cache)
-    (cache / ".partial.json.tmp").write_text('{"response": ["lco"')
-    logs = []
-    again = response_map(model, hinge, SPEEDS, THETA0, 3.0, cache_dir=cache, log=logs.append)
-    assert any("2 of 3 rows reused" in m for m in logs)
+    opts = ClassifierOptions()
+    folder = tmp_path / "cache"
+
+    def cache():
+        return RowCache(folder, lambda s: row_key(model, hinge, s, THETA0, 3.0, None, opts))
+    first = cache()
+    response_map(model, hinge, SPEEDS[:2], THETA0, 3.0, map=serial_map(first.store))
+    (folder / ".partial.json.tmp").write_text('{"response": ["lco"')
+    again_cache = cache()
+    rows = again_cache.rows(SPEEDS, len(THETA0))
+    assert sorted(rows) == [0, 1]
+    computed = []
+    again = response_map(model, hinge, SPEEDS, THETA0, 3.0, rows=rows,
+                         map=serial_map(lambda s, row: computed.append(s)))
+    assert computed == [SPEEDS[2]]
     _same(serial, again)
-    assert len(list(cache.glob("*.json"))) == 3
-    assert not list(cache.glob(".*.tmp*"))          # the stale temporary file removed
+    assert len(list(folder.glob("*.json"))) == 2
+    assert not list(folder.glob(".*.tmp*"))          # the stale temporary file removed
     opts = ClassifierOptions()
     assert row_key(model, hinge, 6.0, THETA0, 3.0, None, opts) != \
         row_key(model, hinge, 6.0, THETA0, 3.5, None, opts)

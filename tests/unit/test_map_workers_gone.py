@@ -1,11 +1,11 @@
-"""The distributed map's wait for rows (simulate.maps._finished) gives up with
+"""The distributed map's wait for rows (stages.map_rows._finished) gives up with
 WorkersLost when the cluster has had no worker for the timeout, instead of waiting for
 ever; loopback scheduler in this process, no workers."""
 import time
 
 import pytest
 
-from lco_continuation.simulate.maps import WorkersLost, _finished
+from lco_continuation.stages.map_rows import WorkersLost, _finished
 
 
 def test_no_worker_for_the_timeout_ends_the_wait():

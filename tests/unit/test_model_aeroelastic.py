@@ -12,7 +12,7 @@ from scipy.linalg import eig
 from lco_continuation.cases import load_case
 from lco_continuation.model import AeroelasticModel
 from lco_continuation.nonlinear import FreeplayBilinear
-from lco_continuation.section import typical_section_model
+from lco_continuation.api import typical_section_model
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "conner1997_typical_section.yaml"
 

@@ -16,7 +16,7 @@ from lco_continuation.hb.exact import seed_orbit
 from lco_continuation.hb.tracing import TraceOptions, _Tracer, hb_error, trace_branches
 from lco_continuation.nonlinear.describing import describing_function_branches
 from lco_continuation.periodic.branch import ExactOptions, orbit_at, trace_orbits
-from lco_continuation.section.model import typical_section_model
+from lco_continuation.api import typical_section_model
 
 SPEEDS = np.arange(2.0, 26.01, 0.25)
 

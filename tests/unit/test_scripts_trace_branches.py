@@ -10,7 +10,7 @@ import numpy as np
 
 from lco_continuation.cases import load_case
 from lco_continuation.hb.tracing import TraceOptions, trace_branches
-from lco_continuation.section.model import typical_section_model
+from lco_continuation.api import typical_section_model
 from lco_continuation.stages.branches import DEFAULT_HARMONICS
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -9,7 +9,7 @@ import pytest
 from lco_continuation.cases import load_case
 from lco_continuation.model import MODEL_KEYS, AeroelasticModel
 from lco_continuation.pipeline import run_case
-from lco_continuation.section import typical_section_model
+from lco_continuation.api import typical_section_model
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "conner1997_typical_section.yaml"
 

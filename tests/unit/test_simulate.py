@@ -8,7 +8,7 @@ import pytest
 
 from lco_continuation.cases import load_case
 from lco_continuation.model import piecewise_system
-from lco_continuation.section import typical_section_model
+from lco_continuation.api import typical_section_model
 from lco_continuation.simulate.classify import classify, match_branch, spectrum, spectral_peaks
 from lco_continuation.simulate.simulation import SimulationResult, simulate
 
@@ -133,6 +133,7 @@ def test_match_branch():
     """An LCO is labelled with the branch whose interpolated point is within 5 % in
     frequency and amplitude; none when no branch is that close."""
     from lco_continuation.simulate.classify import Response
+    from lco_continuation.stages.simulate import branch_curves
     r = Response(response="lco", frequency_hz=10.0, frequencies_hz=(10.0,), period=0.1,
                  fundamental_hz=10.0, period_multiple=1, theta_peak=0.02, amplitude_trend=0.0,
                  window=(1.0, 2.0), reason="")
@@ -142,7 +143,8 @@ def test_match_branch():
                 {"id": "b2", "family": "LCO 2", "points": [
                     {"speed": 10.0, "frequency_hz": 9.9, "theta_peak": 0.019, "stable": True},
                     {"speed": 12.0, "frequency_hz": 10.3, "theta_peak": 0.023, "stable": True}]}]
-    m = match_branch(r, 11.0, branches)
+    curves = branch_curves(branches)
+    m = match_branch(r, 11.0, curves)
     assert m["family"] == "LCO 2" and m["stable"] is True
     assert m["frequency_error"] == pytest.approx(10.0 / 10.1 - 1)
-    assert match_branch(r, 11.0, branches[:1]) is None
+    assert match_branch(r, 11.0, curves[:1]) is None

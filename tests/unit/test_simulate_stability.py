@@ -9,7 +9,7 @@ import pytest
 
 from lco_continuation.cases import load_case
 from lco_continuation.hb.floquet import shoot
-from lco_continuation.section import typical_section_model
+from lco_continuation.api import typical_section_model
 from lco_continuation.simulate import classify, simulate
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -29,7 +29,7 @@ SPEEDS = np.arange(2.0, 26.01, 0.25)
 
 @pytest.fixture(scope="module")
 def traced():
-    from lco_continuation.section.model import typical_section_model
+    from lco_continuation.api import typical_section_model
     case = load_case("cases/conner1997_typical_section.yaml")
     model = typical_section_model(case)
     exported = AeroelasticModel.from_arrays(model.to_arrays())      # what model.npz holds

@@ -7,6 +7,7 @@ periodic solutions)."""
 import pytest
 
 from lco_continuation.simulate.classify import Response, match_branch
+from lco_continuation.stages.simulate import branch_curves
 
 
 @pytest.fixture(scope="module")
@@ -16,7 +17,8 @@ def results(section_run):
 
 
 def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False):
-    hb = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    hb_json = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    hb = branch_curves(hb_json)
     m = res["map"]
     n_lco = 0
     for i, U in enumerate(m["speeds"]):
@@ -32,7 +34,7 @@ def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False):
             if match is None:
                 # where the branch has no exact orbit near U its theta_peak is the
                 # balance's, off the exact one by up to the branch's hb_theta_peak_error
-                hb_err = max((b.get("hb_theta_peak_error") or 0.0) for b in hb)
+                hb_err = max((b.get("hb_theta_peak_error") or 0.0) for b in hb_json)
                 match = match_branch(r, U, hb, tolerance=0.01 + hb_err)
             assert match is not None, f"LCO at {U} m/s, {f:.4g} Hz, {a / case.freeplay_rad:.4g} delta"
             assert match["stable"] is not False

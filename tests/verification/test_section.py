@@ -10,7 +10,8 @@ from scipy.optimize import brentq, fsolve
 from lco_continuation.cases import load_case
 
 from lco_continuation.section import (SectionAerodynamics, section_gaf, section_structure,
-                                      theodorsen_function, typical_section_model)
+                                      theodorsen_function)
+from lco_continuation.api import typical_section_model
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "conner1997_typical_section.yaml"
 B = 0.127
