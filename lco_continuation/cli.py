@@ -97,6 +97,8 @@ def main(argv=None) -> int:
     only, problem = _run_arguments(args)
     if problem:
         return _bad_input(problem)
+    import matplotlib
+    matplotlib.use("Agg")          # figures go to files; no window opens
     from .progress import Console
     from .reporting.closing import closing_lines
     console = Console(quiet=args.quiet)

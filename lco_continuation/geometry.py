@@ -11,7 +11,7 @@ outboard), positive trailing edge down (right-hand rule about that axis).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -78,3 +78,27 @@ class WingGeometry:
         x = np.asarray(x, float)
         y = np.asarray(y, float)
         return (y >= y1) & (y <= y2) & (x >= self.x_hinge(y)) & (x <= self.x_te(y))
+
+
+def divide_segments(breaks: Sequence[float], n_total: int) -> np.ndarray:
+    """Stations dividing the consecutive segments [breaks[k], breaks[k+1]] uniformly,
+    ``n_total`` divisions in all, shared in proportion to the segments' lengths (largest
+    remainder, at least one division per segment): the FE mesh and the aerodynamic boxes
+    put their edges at the control surface's ends this way."""
+    breaks = np.asarray(breaks, float)
+    lengths = np.diff(breaks)
+    m = lengths.size
+    if n_total < m:
+        raise ValueError(f"need at least {m} divisions to put edges at the "
+                         f"control-surface ends (got {n_total})")
+    share = n_total * lengths / lengths.sum()
+    counts = np.maximum(1, np.floor(share).astype(int))
+    while counts.sum() < n_total:
+        counts[np.argmax(share - counts)] += 1
+    while counts.sum() > n_total:
+        j = np.argmax(np.where(counts > 1, counts - share, -np.inf))
+        counts[j] -= 1
+    out = [breaks[:1]]
+    for a, b, k in zip(breaks[:-1], breaks[1:], counts):
+        out.append(np.linspace(a, b, k + 1)[1:])
+    return np.concatenate(out)

@@ -24,7 +24,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..geometry import WingGeometry
+from ..geometry import WingGeometry, divide_segments
 
 WING, CONTROL_SURFACE = 0, 1
 
@@ -163,29 +163,6 @@ class PanelGrid:
         return plot_panel_grid(self, values=values, ax=ax, label=label, cmap=cmap)
 
 
-def _split(breaks: Sequence[float], n_total: int) -> np.ndarray:
-    """Stations dividing consecutive segments uniformly, ``n_total`` divisions in all,
-    shared in proportion to the segments' lengths (largest remainder, at least one
-    division per segment)."""
-    breaks = np.asarray(breaks, float)
-    lengths = np.diff(breaks)
-    m = lengths.size
-    if n_total < m:
-        raise ValueError(f"need at least {m} spanwise boxes to put box edges at the "
-                         f"control-surface ends (got {n_total})")
-    share = n_total * lengths / lengths.sum()
-    counts = np.maximum(1, np.floor(share).astype(int))
-    while counts.sum() < n_total:
-        counts[np.argmax(share - counts)] += 1
-    while counts.sum() > n_total:
-        j = np.argmax(np.where(counts > 1, counts - share, -np.inf))
-        counts[j] -= 1
-    out = [breaks[:1]]
-    for a, b, k in zip(breaks[:-1], breaks[1:], counts):
-        out.append(np.linspace(a, b, k + 1)[1:])
-    return np.concatenate(out)
-
-
 def wing_panels(geometry: WingGeometry, chordwise: int, control_surface_chordwise: int,
                 spanwise: int, stations: Optional[Sequence[float]] = None) -> PanelGrid:
     """Boxes of a trapezoidal wing with its trailing-edge control surface.
@@ -205,7 +182,7 @@ def wing_panels(geometry: WingGeometry, chordwise: int, control_surface_chordwis
         if g.has_control_surface:
             y1, y2 = g.cs_span
             breaks = sorted({0.0, float(y1), float(y2), float(g.semi_span)})
-        ys = _split(breaks, spanwise)
+        ys = divide_segments(breaks, spanwise)
     else:
         ys = np.asarray(stations, float)
         if ys[0] != 0.0 or not np.isclose(ys[-1], g.semi_span) or np.any(np.diff(ys) <= 0):

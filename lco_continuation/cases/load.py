@@ -7,7 +7,7 @@ from pydantic import ValidationError
 
 from .cost import check_cost
 from .errors import CaseError, cut, excerpt
-from .yaml_reader import _CaseLoader, read_yaml  # noqa: F401 (_CaseLoader: used by tests)
+from .yaml_reader import read_yaml
 from .schema import CaseSpec
 
 #: bytes at most of a case file (the cases in cases/ have fewer than 4000; reading the

@@ -42,30 +42,6 @@ def _flow(model, speed, hinge):
     return ExactFlow(piecewise_system(model, speed, hinge))
 
 
-
-
-
-
-
-
-def finite_difference_monodromy(flow, x0, period, eps: float = 1e-7) -> np.ndarray:
-    """Monodromy by central differences of the exact flow (a check of the exact one)."""
-    N = len(x0)
-    M = np.empty((N, N))
-    h = eps * max(np.linalg.norm(x0), 1e-12)
-    for j in range(N):
-        e = np.zeros(N)
-        e[j] = h
-        M[:, j] = (flow.propagate(x0 + e, period).x_end - flow.propagate(x0 - e, period).x_end) / (2 * h)
-    return M
-
-
-
-
-
-
-
-
 def half_wave(q, harmonics: int, rtol: float = 1e-9) -> bool:
     """Is the harmonic-balance theta (coefficients ``q``) half-wave symmetric,
     theta(t + T/2) = -theta(t) (no mean, no even harmonics)?"""

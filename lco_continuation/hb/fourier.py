@@ -42,14 +42,6 @@ def sample_matrix(harmonics: int, tau) -> np.ndarray:
     return np.where(sine[None, :], np.sin(arg), np.cos(arg))
 
 
-def derivative_matrix(harmonics: int, tau) -> np.ndarray:
-    """dtheta/dtau (len(tau), 2H + 1)."""
-    tau = np.asarray(tau, float)
-    n, sine = basis_frequencies(harmonics)
-    arg = np.outer(tau, n)
-    return np.where(sine[None, :], n * np.cos(arg), -n * np.sin(arg))
-
-
 def projection_weights(harmonics: int) -> np.ndarray:
     """P: 1/(2 pi) for the mean, 1/pi for the others."""
     w = np.full(n_coefficients(harmonics), 1.0 / np.pi)

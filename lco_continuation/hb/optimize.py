@@ -257,24 +257,3 @@ def lowest_lco_speed_on_branch(model, hinge, branch, speed_range=(0.0, np.inf),
     U = float(cb.monitor["speed"][k])
     return lowest_lco_speed(model, hinge, (branch.theta1[j], w, U), H, speed_range, amplitude_max,
                             coefficients=q)
-
-
-def lowest_lco_speeds(model, hinge, df, harmonics: int = 9, speed_range=(0.0, np.inf),
-                      amplitude_max: float = 20.0, seeds: int = 5):
-    """:func:`lowest_lco_speed` for every describing-function family of ``df``
-    (nonlinear/describing.py), seeded at the family's point of least speed or, where
-    that point is not close enough to a harmonic-balance solution, at up to ``seeds``
-    of the next slowest points. Returns ``[(family id, result)]``."""
-    out = []
-    for fam in df.families:
-        order = np.argsort(fam.speed)[:seeds]
-        res = None
-        for j in order:
-            r = lowest_lco_speed(model, hinge, (fam.amplitude[j], fam.omega[j], fam.speed[j]),
-                                 harmonics, speed_range, amplitude_max)
-            if r.success:
-                res = r
-                break
-            res = res or r
-        out.append((fam.id, res))
-    return out

@@ -357,7 +357,7 @@ class HarmonicBalance:
         return np.concatenate([x[:1] + 0j, x[ia] - 1j * x[ib]])
 
     def _numpy_residual_and_jacobian(self, q, w, p):
-        H, nq = self.harmonics, self.n_q
+        nq = self.n_q
         n, ia, ib = self._harmonic_index
         bp, sl, of, dsl, dof = self.pieces(p)
         g, S, dg = self._moment_and_slope(q, bp, sl, of, dsl, dof)
@@ -403,11 +403,6 @@ class HarmonicBalance:
                                    self.parameter_scale)
 
     # -- the orbit from the coefficients ----------------------------------------------------
-    def reference_matrix(self, p) -> np.ndarray:
-        """A_ref = A0(U) + K_ref B C at parameter p."""
-        hinge = self.hinge_at(p)
-        return self.model.state_matrix(self.speed_at(p), hinge.reference_stiffness)
-
     def moment_coefficients(self, u, p) -> np.ndarray:
         """Coefficients of g = f - K_ref theta (N m), exact from the switching phases."""
         q = self.coefficients(u)

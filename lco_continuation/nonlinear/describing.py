@@ -166,7 +166,6 @@ def describing_function_branches(model, hinge, speeds: Sequence[float],
             else:
                 out.append(b)
     Ks = out
-    dK_dA = {}
     fams_open, fams_done = {}, []
     prev = None
     for j, K in enumerate(Ks):

@@ -4,13 +4,6 @@ from __future__ import annotations
 import numpy as np
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def _branches(rl, hide_modes):
     """(column, mode number or None, label) of the structural branches to draw."""
     from .style import mode_number
@@ -40,7 +33,7 @@ def plot_root_locus(rl, mode_names=(), hide_modes=()):
     against real part in 1/s), one colour per mode (plotting.style), fainter at low
     speed; crossings marked. ``mode_names`` name the modes (1-based order);
     ``hide_modes`` (mode numbers, e.g. the fictitious-mass spoiled one) are left out."""
-    plt = _plt()
+    import matplotlib.pyplot as plt
     from matplotlib.colors import to_rgba
     fig, ax = plt.subplots(figsize=(10.0, 5.6), layout="constrained")
     U = rl.speeds
@@ -76,7 +69,7 @@ def plot_vg(rl, pk=None, mode_names=(), hide_modes=()):
     """V-g and V-f diagrams: damping g = 2 Re/Im and frequency of the structural
     branches against speed, root locus (lines) and p-k (markers); colours, names and
     ``hide_modes`` as :func:`plot_root_locus`."""
-    plt = _plt()
+    import matplotlib.pyplot as plt
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10.0, 7.0), sharex=True, layout="constrained")
     shown = _branches(rl, hide_modes)
     for c, (j, n, lab) in enumerate(shown):
@@ -109,7 +102,7 @@ def plot_vg(rl, pk=None, mode_names=(), hide_modes=()):
 def plot_hinge_sweep(sweep):
     """Lowest flutter speed and its frequency against hinge stiffness (log scale),
     markers by flutter-mode origin; grey bars: unstable speed windows."""
-    plt = _plt()
+    import matplotlib.pyplot as plt
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.0, 7.0), sharex=True)
     K = sweep.stiffness
     for Kk, wins in zip(K, sweep.windows):

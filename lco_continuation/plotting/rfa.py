@@ -8,8 +8,6 @@ def plot_rfa_fit(rfa, elements=None, count: int = 4):
     """Tabulated Q_rs(ik) (markers) against the fit (line, dense in k) in the complex
     plane, and the normalized error against k, for ``elements`` or the ``count`` worst
     ones. Returns the Figure."""
-    import matplotlib
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     els = list(elements) if elements is not None else rfa.worst_elements(count)

@@ -9,19 +9,12 @@ COLOURS = {"decay": "#4c72b0", "lco": "#55a868", "periodic": "#dd8452",
            "aperiodic": "#8172b3", "divergent": "#c44e52"}
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def plot_simulation(sim, response=None, tip_row=None, tip_label="wing-tip deflection",
                     tip_unit="m", window=None, family_label=None):
     """Time history of theta/delta (and of the output ``tip_row . xi``), phase plots
     theta/delta vs theta'/delta (and of the output) over the analysis window, and the
     spectrum of theta there. Returns the Figure."""
-    plt = _plt()
+    import matplotlib.pyplot as plt
     d = sim.theta_scale
     t = sim.t
     has_tip = tip_row is not None and sim.x is not None
@@ -102,7 +95,7 @@ def plot_map(result, families=None):
     "LCO 2 (16.1–17.4 Hz)"): cells whose response lies on a known family are hatched
     in its colour and tagged with its name. theta_peak/delta is printed in each cell where cells are
     large enough to read. Returns the Figure."""
-    plt = _plt()
+    import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch, Rectangle
     from ..simulate.maps import LABELS

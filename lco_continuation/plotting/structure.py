@@ -5,13 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def _outline(ax, geometry):
     g = geometry
     ax.plot([0, g.semi_span, g.semi_span, 0, 0],
@@ -29,7 +22,7 @@ def plot_mode_shapes(structure, shapes, frequencies_hz, labels=None, n: int = 6,
     pointing down the page; the control surface outlined (its deflection is drawn on its
     own elements, so the hinge kink shows)."""
     import matplotlib.tri as mtri
-    plt = _plt()
+    import matplotlib.pyplot as plt
     n = min(n, shapes.shape[1])
     cols = 3 if n > 4 else n
     rows = int(np.ceil(n / cols))
@@ -67,7 +60,7 @@ def plot_stiffness_sweep(sweep, ax=None, n_show: int = 6, reference_switches=(20
     """Frequencies against K_theta (log axis) from the fictitious-mass basis; the
     flap-dominated mode (of the lowest ``sweep.n_track``) marked, the stiffnesses
     where it changes index (ours: solid, the study's Fig. 4: dotted)."""
-    plt = _plt()
+    import matplotlib.pyplot as plt
     if ax is None:
         fig, ax = plt.subplots(figsize=(7.0, 5.0))
     else:

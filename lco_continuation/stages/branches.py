@@ -256,8 +256,6 @@ def _with_lowest(sections, lowest, artefact, speed_start, reason):
 
 
 def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS), invalid_speeds=()):
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from ..plotting.branches import plot_amplitude
     for name, q in (("branches_amplitude.png", "amplitude"), ("branches_frequency.png", "frequency")):

@@ -122,11 +122,3 @@ def mode_characters(structure: StructuralModel, shapes, mark_flap: bool = True) 
                           torsion_order=1 + _sign_changes(pitch[:, m]),
                           flap_dominated=(m == iflap))
             for m in range(Q.shape[1])]
-
-
-def flap_mode_index(structure: StructuralModel, shapes) -> int:
-    """Index of the flap-dominated column of ``shapes`` (largest flap_energy_share)."""
-    Q = np.asarray(shapes, float)
-    norm = np.einsum("im,im->m", Q, structure.M @ Q)
-    theta = structure.hinge_vector @ Q
-    return int(np.argmax(theta ** 2 / norm))

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import WingGeometry
+from ..geometry import WingGeometry, divide_segments
 
 WING, CONTROL_SURFACE = 0, 1
 
@@ -58,20 +58,8 @@ class PlateMesh:
         return self.nodes[self.triangles]
 
 
-def _divide(breaks, n_total):
-    """Stations over consecutive segments [breaks[k], breaks[k+1]], each divided
-    uniformly in proportion to its length (at least one division each)."""
-    breaks = np.asarray(breaks, float)
-    total = breaks[-1] - breaks[0]
-    out = [breaks[:1]]
-    for a, b in zip(breaks[:-1], breaks[1:]):
-        n = max(1, int(round(n_total * (b - a) / total)))
-        out.append(np.linspace(a, b, n + 1)[1:])
-    return np.concatenate(out)
-
-
 def wing_mesh(geometry: WingGeometry, chordwise: int, spanwise: int) -> PlateMesh:
-    """Structured mesh with about ``chordwise`` x ``spanwise`` cells (two triangles
+    """Structured mesh of ``chordwise`` x ``spanwise`` cells (two triangles
     each); divisions are shared between the fixed part and the control surface in
     proportion to their chord and span."""
     g = geometry
@@ -80,13 +68,13 @@ def wing_mesh(geometry: WingGeometry, chordwise: int, spanwise: int) -> PlateMes
         y1, y2 = g.cs_span
         ybreaks = [0.0] + [v for v in (y1, y2) if 1e-9 * b < v < b * (1 - 1e-9)] + [b]
         xih = 1.0 - g.cs_chord_fraction
-        xi = _divide([0.0, xih, 1.0], chordwise)
+        xi = divide_segments([0.0, xih, 1.0], chordwise)
         i_h = int(np.argmin(np.abs(xi - xih)))
     else:
         ybreaks = [0.0, b]
         xi = np.linspace(0.0, 1.0, chordwise + 1)
         i_h = None
-    ys = _divide(ybreaks, spanwise)
+    ys = divide_segments(ybreaks, spanwise)
     nc, ns = xi.size - 1, ys.size - 1
 
     Y, XI = np.meshgrid(ys, xi, indexing="xy")          # (nc+1, ns+1), [i, j]

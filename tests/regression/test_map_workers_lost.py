@@ -21,7 +21,7 @@ N_ROWS = 19
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.load import _CaseLoader
+    from lco_continuation.cases.yaml_reader import _CaseLoader
     data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(),
                      Loader=_CaseLoader)
     data.update(name="workers_lost", simulate=[],

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.load import _CaseLoader
+    from lco_continuation.cases.yaml_reader import _CaseLoader
     data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(), Loader=_CaseLoader)
     data["name"] = "interrupt_rerun"
     data["simulate"] = data["simulate"][:1]
