@@ -82,7 +82,7 @@ def plates():
     from lco_continuation.cases.structure import WingStructure
     from lco_continuation.structure import build_structure, direct_modes
     t = Table("Square cantilever plate, nu = 0.3 (DKT, 16 x 16 cells)",
-              "converged Ritz values (issue 2); Barton 1951 / Leissa 1969 upper bounds "
+              "converged Ritz values (0.6 % below the upper bound on mode 1); Barton 1951 / Leissa 1969 upper bounds "
               "3.492, 8.525, 21.43, 27.33, 31.11 (benchmarks.md)")
     E, nu, rho, h, a = 70e9, 0.3, 2700.0, 0.01, 1.0
     D = E * h ** 3 / (12 * (1 - nu ** 2))
