@@ -17,7 +17,7 @@ finds it: hb.tracing._converged_family), unless ``--harmonics`` is given. The ti
 work is the last trace: continuation, exact orbit and multipliers at every point,
 special points; the one-time import of the simulate package (scipy.signal) is done
 before the timing.
-The sweep integrates the exact piecewise-linear flow (H5's simulate, method "exact") at
+The sweep integrates the exact piecewise-linear flow (lco_continuation.simulate, method "exact") at
 ``--sweep-speeds`` speeds spread over the branch's stable part, each from the previous
 speed's final state (the first from the branch's orbit scaled by 1.2), in chunks of 20
 periods until theta_peak over a chunk changes by less than 1e-4 (at most 2000

@@ -1,4 +1,4 @@
-"""The lowest LCO speed by optimisation (issue 5): minimize the speed U over the
+"""The lowest LCO speed by optimisation: minimize the speed U over the
 harmonic-balance solutions,
 
     min U   subject to   R(q, omega, U) = 0,   theta_peak >= delta,   theta1 <= amplitude_max delta,
@@ -9,9 +9,9 @@ exact Jacobian, given to CasADi as a :class:`casadi.Callback` (the exact moment
 coefficients depend on the switching phases, which are not CasADi expressions), with
 theta_peak and its gradient (the basis at the peak's phase). The lower bound is on
 theta_peak, the condition for the orbit to reach the gap edges: a bound theta1 >= delta
-(session 1) cut the branches where higher harmonics carry theta over the edges with
+would cut the branches where higher harmonics carry theta over the edges with
 theta1 < delta (the reference wing's LCO 1: theta1 = delta at 103 m/s with theta_peak
-1.03 delta), and from seeds below it IPOPT wandered off. The Hessian of the Lagrangian
+1.03 delta), and from seeds below it IPOPT wanders off. The Hessian of the Lagrangian
 is limited-memory BFGS, and where that does not succeed CasADi's finite differences of
 the analytic Jacobian. IPOPT is a local method: seeded far from the fold (e.g. at a
 coarse describing-function point) it may step across the fold into the region without

@@ -254,9 +254,9 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     it a fit can leave high modes slightly unstable at low speeds, where their k is far
     outside the table. It bounds neither the lag terms at k near the roots (roots may
     reach 10 k_max) nor a skew part of P1, so it is no proof of a dissipative fit at
-    every k: check the flutter stage's unstable_windows_with_extrapolation (reference
-    wing, session 3: 12 dissipative lags removed the windows, a table extended to
-    k = 3 did not). With IPOPT
+    every k: check the flutter stage's unstable_windows_with_extrapolation (on the
+    reference wing 12 dissipative lags remove the windows, a table extended to
+    k = 3 does not). With IPOPT
     P2 is parameterized accordingly; without, the fitted P2 is projected
     (:func:`~lco_continuation.rfa.optimize.dissipative_projection`) and P1, D, E are
     refitted with it. Not combined with ``exact_k`` (which fixes P2).

@@ -140,7 +140,7 @@ def _hb_point(model, hinge):
 
 def test_switching_time_orbit_equals_shooting_on_the_exact_flow(section):
     """hb.floquet.exact_orbit (switching times as unknowns, closed-form segments, product
-    of the segments' exponentials) against shoot (Newton on H5's exact flow map, its
+    of the segments' exponentials) against shoot (Newton on the exact flow map of simulate.exact, its
     Jacobian the monodromy) from the same harmonic-balance point: the same period (1e-10),
     Floquet multipliers (1e-7) and theta_peak (1e-8); state0 on the orbit of the other."""
     from lco_continuation.hb.floquet import _flow, exact_orbit, shoot

@@ -1,8 +1,8 @@
 """Square cantilever plate (clamped on one edge), nu = 0.3: DKT + cubic consistent mass
 against the converged frequency parameters lambda = omega a^2 sqrt(rho h / D) =
 3.4710, 8.5064, 21.284, 27.199, 30.955 (converged Ritz values, 0.6 % below the upper
-bound on mode 1; Barton 1951 / Leissa 1969 beam-function values 3.492, 8.525, 21.43, 27.33, 31.11 are upper bounds,
-docs/references.md). Tolerance 0.5 % at the finest mesh (16 x 16 cells);
+bound on mode 1; Barton 1951 / Leissa 1969 beam-function values 3.492, 8.525, 21.43,
+27.33, 31.11 are upper bounds, docs/references.md). Tolerance 0.5 % at the finest mesh (16 x 16 cells);
 observed convergence order of the largest error over the five modes at least 1.8 on
 both refinements (the DKT's frequencies converge as O(h^2))."""
 import numpy as np
