@@ -23,8 +23,8 @@ Targets (default, ``--targets tables``):
   bending-torsion coalescence near 30 Hz, hump modes) must lie above 1.05 x 196.9 m/s:
   residual max(0, log(1.05 x 196.9 / U)) for the lowest of them, weight 1.
 
-With ``--targets table1`` only Table 1 is fitted (the earlier fit of this script); as
-before ``--switch-targets`` adds the stiffnesses where the flap-dominated mode changes
+With ``--targets table1`` only Table 1 is fitted; with either target
+``--switch-targets`` adds the stiffnesses where the flap-dominated mode changes
 index (from the fictitious-mass basis, structure.sweep), 0.3 log(K_s / K_s,study) with
 the study's 20 and 300 N m/rad (Fig. 4).
 
@@ -241,7 +241,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--targets", choices=("tables", "table1"), default="tables",
                     help="tables: Table 1 frequencies and Table 2 flutter (default); "
-                         "table1: Table 1 only (the earlier fit)")
+                         "table1: Table 1 only")
     ap.add_argument("--case", default=str(DEFAULT_CASE), help="case file giving everything not fitted")
     ap.add_argument("--mesh", nargs=2, type=int, default=None, metavar=("CHORDWISE", "SPANWISE"),
                     help="FE mesh of the fit (default: the case's)")
