@@ -1,5 +1,5 @@
 """Shared fixtures. The reference wing's linear chain (modes, aero, rfa: about 20 s) is
-built once per test session and shared read-only by the modules that need it; so are
+built once per pytest session and shared read-only by the modules that need it; so are
 the whole reference wing run (every stage, on top of that chain: about 3 min) and the
 whole typical-section run (about 30 s)."""
 import os

@@ -1,4 +1,4 @@
-"""Interrupted and repeated runs (issue 7, acceptance 3): a run killed during the map and
+"""Interrupted and repeated runs: a run killed during the map and
 rerun completes, reuses the finished stages and map rows, and gives results.json
 identical to an uninterrupted run; two runs of one case give identical results.json.
 Typical-section case (fast); the map is made long enough to be killed inside it."""

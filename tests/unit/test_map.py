@@ -1,5 +1,5 @@
 """Response maps: a 2-worker dask.distributed cluster on loopback and a resumed run from
-the row cache give maps identical to the serial run (issue 6, acceptance 4); the
+the row cache give maps identical to the serial run; the
 ``simulate`` and ``map`` stages write what docs/contract.md promises."""
 import json
 from pathlib import Path

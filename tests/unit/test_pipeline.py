@@ -1,5 +1,5 @@
 """Pipeline mechanics: --only resolution, reuse of stages whose inputs are unchanged,
-rerun of what depends on a changed input, atomic files (issue 7)."""
+rerun of what depends on a changed input, atomic files."""
 import json
 
 import numpy as np

@@ -101,7 +101,7 @@ def test_weights_shift_accuracy(section_Q):
 
 
 def test_normalized_errors_definition(section_Q):
-    """e_rs(k_j) = |Q~ - Q| / max_j |Q_rs| (issue 4)."""
+    """e_rs(k_j) = |Q~ - Q| / max_j |Q_rs|, the normalized error the fit reports."""
     fit = minimum_state(K_TAB, section_Q, 2)
     e = np.abs(fit.at_k(K_TAB) - section_Q) / np.abs(section_Q).max(axis=0)
     assert np.allclose(fit.normalized_errors, e)

@@ -1,4 +1,4 @@
-"""The doublet-hybrid method against the doublet-lattice method (issue 3, AC4).
+"""The doublet-hybrid method against the doublet-lattice method.
 
 DHM (Ueda & Dowell 1982; Eversman & Pitt 1991; Bae, Inman & Lee 2004): DLM line
 integration for box pairs within ``near_field_strips`` strips, one doublet-point kernel

@@ -1,4 +1,4 @@
-"""Limits of the unsteady aerodynamics (issue 3, AC2) and the signs of the GAF.
+"""Limits of the unsteady aerodynamics (two-dimensional strip theory) and the signs of the GAF.
 
 Sources: Theodorsen (1935), NACA Report 496: C(k) = H1(k) / (H1(k) + i H0(k)) (Hankel
 functions of the second kind), section lift (h positive down, alpha nose up about the
@@ -9,7 +9,7 @@ with a = 0), C_m = M / (rho U^2 b^2): C_m / (h/b) = i pi k C(k),
 C_m / alpha = pi (k^2/8 - i k/2) + pi C(k) (1 + i k/2); benchmarks.md's C(k) values;
 Prandtl-Glauert 2-D slope 2 pi / sqrt(1 - M^2) = 8.798 at M = 0.7.
 
-Tolerances: AC2's, 0.5 % for k <= 0.5 and 1.5 % at k = 1 (lift), on a wing long enough
+Tolerances: 0.5 % for k <= 0.5 and 1.5 % at k = 1 (lift), on a wing long enough
 to be two-dimensional at mid-span: aspect ratio 500, 32 chordwise boxes, spanwise strips
 0.1 chord wide at mid-span growing by 1.3 outboard, symmetric about mid-span. An
 aspect-ratio-20 wing cannot meet 0.5 % below k ~ 0.5: its finite span lowers the
@@ -97,7 +97,7 @@ def test_dlm_at_zero_frequency_equals_vlm():
 
 
 def test_section_lift_approaches_theodorsen(wing2d):
-    """Mid-span lift of a long wing, plunge and pitch, vs Theodorsen: AC2 tolerances."""
+    """Mid-span lift of a long wing, plunge and pitch, vs Theodorsen: 0.5 % (k <= 0.5), 1.5 % (k = 1)."""
     grid, table = wing2d
     for i, k in enumerate(KS):
         ref_h, ref_a, _, _ = section(k)
@@ -150,7 +150,7 @@ def test_steady_compressible_slope_approaches_prandtl_glauert():
 
 def test_aspect_ratio_20_finite_span_effect():
     """An aspect-ratio-20 wing (24 chordwise boxes): at k = 0.5 and 1 its mid-span lift
-    meets AC2 (0.5 %, 1.5 %); at low k it cannot, its steady slope lying between
+    meets the long wing's tolerances (0.5 %, 1.5 %); at low k it cannot, its steady slope lying between
     lifting-line theory's elliptic-wing value 2 pi / (1 + 2/AR) and 2 pi."""
     grid = long_wing(20, 24)
     ks = [0.0, 0.5, 1.0]

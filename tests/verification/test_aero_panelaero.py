@@ -3,7 +3,7 @@
 Nastran's AICs), quartic DLM (Rodden, Taylor & McIntosh 1998) and VLM, on the same
 boxes (lco_continuation.aero.peers builds its aerogrid from our corners).
 
-Acceptance (issue 3, AC1): max |AIC_ours - AIC_PanelAero| / max |AIC_PanelAero| <= 1e-6
+Tolerance: max |AIC_ours - AIC_PanelAero| / max |AIC_PanelAero| <= 1e-6
 for a rectangular wing, a swept tapered wing, a wing with a control surface and
 non-planar cases (a winglet; a wing with a kinked dihedral and an offset tail plane),
 Mach 0 to 0.8, k = omega b_ref / U from 0.05 to 2 (PanelAero's k = k / b_ref).
@@ -73,7 +73,7 @@ def _rel(a, b):
 @pytest.mark.parametrize("name", sorted(GEOMETRIES))
 @pytest.mark.parametrize("mach", [0.0, 0.5, 0.8])
 def test_dlm_quartic_matches_panelaero(name, mach):
-    """dlm (quartic, Desmarais) vs PanelAero's quartic method: AC1 tolerance 1e-6."""
+    """dlm (quartic, Desmarais) vs PanelAero's quartic method: tolerance 1e-6."""
     corners = GEOMETRIES[name]
     ks = [0.05, 0.5, 2.0]
     table = aic_table(corners, mach, ks, B_REF, method="dlm")

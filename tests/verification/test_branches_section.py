@@ -1,4 +1,4 @@
-"""Acceptance of the LCO branches (issue 5) on the Conner et al. (1997) typical section
+"""The LCO branches on the Conner et al. (1997) typical section
 with flap free-play (cases/conner1997_typical_section.yaml; published figures restated
 in docs/references.md).
 

@@ -1,8 +1,8 @@
 """LCO branches of the reference wing (cases/bae2004_wing_freeplay.yaml: the study's plate
 wing with free-play, Bae, Inman & Lee 2004; model.npz from the modes, aero and rfa stages,
-built once per session by tests/conftest.py).
+built once per pytest session by tests/conftest.py).
 
-Issue 5 acceptance 1 on the wing: sampled points of every traced branch are periodic
+Periodicity on the wing: sampled points of every traced branch are periodic
 orbits of the exported model (model.npz arrays; scipy DOP853, rtol 1e-10, events at the
 switches, the step bounded so that no excursion beyond the gap is stepped over): the
 state returns to state0 after one period within 1e-6 relative. The comparison with the
@@ -18,7 +18,7 @@ from lco_continuation.model import AeroelasticModel
 
 @pytest.fixture(scope="module")
 def wing(reference_wing_rfa):
-    case, out, _ = reference_wing_rfa          # tests/conftest.py: built once per session
+    case, out, _ = reference_wing_rfa          # tests/conftest.py: built once per pytest session
     model = AeroelasticModel.from_npz(out / "model.npz")
     hinge = case.hinge_law()
     brs, df = trace_branches(model, hinge, case.flight.speeds.values(),
@@ -76,7 +76,7 @@ def lco3(wing, reference_wing_rfa):
 
 
 def test_lco3_harmonic_convergence(lco3):
-    """Issue 5 acceptance 3 on the wing: with H by convergence the balance's theta_peak is
+    """Harmonic convergence on the wing: with H by convergence the balance's theta_peak is
     within 1 % of the exact orbit's at every point of LCO 3, and the record shows it
     against H: H = 9 (enough for the typical section) is more than 1 % off (the switches
     excite the 1.2 kHz mode of the stiff hinge, about the 15th harmonic of the LCO)."""
@@ -92,7 +92,7 @@ def test_lco3_harmonic_convergence(lco3):
 
 
 def test_lco3_has_an_exact_orbit_at_every_point(wing, lco3):
-    """Issue 5 acceptance 8's branch: an exact orbit with Floquet multipliers at every
+    """The benchmark's branch (benchmarks/branches.py, LCO 3): an exact orbit with Floquet multipliers at every
     point, the lower (unstable) part too (excursions across the gap edges appear and
     vanish along it), except next to a fold of the balance (where the exact fold lies a
     little away, so that the exact orbit at the balance's speed may not exist: at most
@@ -156,12 +156,12 @@ def test_lco3_symmetry_breaking_pitchfork(wing, lco3):
 
 @pytest.mark.parametrize("case_name", ["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
 def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
-    """Issue 5 acceptance 3 on the wing's bending-torsion flutter-mode family (about 30 Hz,
+    """Harmonic convergence on the wing's bending-torsion flutter-mode family (about 30 Hz,
     born at the linear flutter speed with the full hinge stiffness), free-play and
     bilinear a = 0.1 (the same model.npz; the hinge law differs): the 1.2 kHz hinge
     mode is about the 40th harmonic of this LCO, so H = 27 leaves the balance tens of
-    per cent off the exact orbits (session 2: up to 50 %) and the convergence ladder goes
-    on until the whole branch is within 1 %. Acceptance 5 on it: theta_peak grows
+    per cent off the exact orbits (up to 50 %, docs/nonlinear.md) and the convergence ladder
+    goes on until the whole branch is within 1 %. The flutter limit on it: theta_peak grows
     towards the amplitude bound (20 delta) as the speed approaches the linear flutter
     speed with the full stiffness (root locus 275.7 m/s, tests/verification/test_flutter_wing.py)."""
     from dataclasses import replace

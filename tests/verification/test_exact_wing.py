@@ -1,4 +1,4 @@
-"""Issue 6, acceptance 1: on the reference wing (cases/bae2004_wing_freeplay.yaml,
+"""Exact flow against a reference integrator: on the reference wing (cases/bae2004_wing_freeplay.yaml,
 model.npz built by the pipeline's modes/aero/rfa stages) the exact piecewise-linear
 flow agrees with scipy's DOP853 (rtol 1e-11, restarted at the switches) within
 1e-7 delta in theta(t) over one second of response with many switches (and the

@@ -4,7 +4,7 @@ Inman & Lee 2004, item 2 and Table 1 of docs/references.md).
 On the reference wing (cases/bae2004_wing_freeplay.yaml) with the default fictitious
 mass (1000 x the control surface's hinge inertia), for n = 6, 8, 10, 12 FM modes and
 K_theta = 400, 1000, 3000 N m/rad: the lowest n - 2 FM frequencies within 0.2 % of the
-direct ones (issue 2). As in the study's Table 1 the highest FM frequency is spoiled
+direct ones. As in the study's Table 1 the highest FM frequency is spoiled
 by the fictitious mass's local distortion (checked: more than 10 % too high). Also
 the method's identities: GM = I - M_f hinge_row^T hinge_row, GK0 diagonal, and the
 lowest base mode (K_theta = 0) is the rigid flap rotation at zero frequency."""

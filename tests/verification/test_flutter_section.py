@@ -31,7 +31,7 @@ def result(case, model):
 
 
 def test_flutter_against_conner(result):
-    """Within 3 % of Conner et al. (1997) theory: 23.9 m/s, 6.112 Hz (issue 4, accept. 4)."""
+    """Within 3 % of Conner et al. (1997) theory: 23.9 m/s, 6.112 Hz (published theory)."""
     assert result.speed == pytest.approx(23.9, rel=0.03)
     assert result.frequency_hz == pytest.approx(6.112, rel=0.03)
     assert result.flutter.origin == "mode 1"      # the plunge branch (Conner: plunge-pitch)
@@ -39,7 +39,7 @@ def test_flutter_against_conner(result):
 
 def test_root_locus_and_pk_agree(result):
     """Root locus (rational aerodynamics) and p-k (tabulated Q) agree within 1 % in
-    speed and frequency (issue 4, acceptance 2)."""
+    speed and frequency (two independent methods)."""
     c = result.crosscheck
     assert c is not None and c.method == "p-k"
     assert c.speed == pytest.approx(result.speed, rel=0.01)

@@ -1,12 +1,13 @@
 """The reference wing (cases/bae2004_wing_freeplay.yaml: the study's plate wing, planform
-fitted to its Table 1) through the whole linear chain: doublet-lattice GAFs at M 0.7,
+fitted to its Tables 1 and 2) through the whole linear chain: doublet-lattice GAFs at M 0.7,
 minimum-state RFA, state-space root locus, p-k on the table, and the flutter determinant
 with the doublet-lattice AIC evaluated at the exact reduced frequency (independent of
 both the table interpolation and the RFA).
 
-Issue 4 acceptance 1 (RFA: at most 2 % normalized error in every element with at most 8
-lags, exact at k = 0), 2 (root locus and p-k within 1 % in speed and frequency; state
-space and tabulated Q give the same flutter within 1 %) and 3 (the study's Table 2,
+Verified: the RFA (at most 2 % normalized error in every element with at most 8 lags,
+exact at k = 0), the agreement of methods (root locus and p-k within 1 % in speed and
+frequency; state space and tabulated Q give the same flutter within 1 %) and the
+published flutter point (the study's Table 2,
 196.9 m/s and 79.6 Hz at K = 1000 N m/rad, within 5 %: the planform was fitted to
 Table 1 and Table 2 together by scripts/fit_reference_wing.py with p-k on the tabulated
 GAF, so this checks the root locus of the RFA state space, which the fit did not use)."""
@@ -28,7 +29,7 @@ def wing(reference_wing_rfa):
 
 
 def test_rfa_accuracy_on_the_reference_wing(wing):
-    """Issue 4, acceptance 1: with the default rfa section (minimum-state, 8 lags,
+    """RFA accuracy: with the default rfa section (minimum-state, 8 lags,
     IPOPT roots, Lawson balancing) every element's normalized error is <= 2 % over the
     tabulated k range, and Q~(0) = Q(0)."""
     case, out, res, model = wing
@@ -44,7 +45,7 @@ def flutter_1000(wing):
 
 
 def test_root_locus_and_pk_agree_on_the_wing(flutter_1000):
-    """Issue 4, acceptance 2, at the study's Table 2 stiffness K = 1000 N m/rad:
+    """Agreement of methods at the study's Table 2 stiffness K = 1000 N m/rad:
     root locus (RFA) and p-k (tabulated Q) within 1 % in speed and frequency."""
     f, c = flutter_1000.flutter, flutter_1000.crosscheck
     assert f is not None and c is not None
@@ -53,7 +54,7 @@ def test_root_locus_and_pk_agree_on_the_wing(flutter_1000):
 
 
 def test_table2_flutter_speed_and_frequency(flutter_1000):
-    """Issue 4, acceptance 3: Bae, Inman & Lee (2004) Table 2, root locus (FM):
+    """Published data: Bae, Inman & Lee (2004) Table 2, root locus (FM):
     196.9 m/s, 79.6 Hz at K_theta = 1000 N m/rad, M 0.7, rho 1.23; tolerance 5 %. The
     flutter mode is the first torsion-second bending type (not the ~30 Hz
     bending-torsion one)."""

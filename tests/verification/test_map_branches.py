@@ -1,4 +1,4 @@
-"""Issue 6, acceptance 5, on Conner's typical section (cases/conner1997_typical_section.yaml):
+"""Response map against branches on Conner's typical section (cases/conner1997_typical_section.yaml):
 every LCO of the response map (exact time integration, 10 s per response) lies on a
 harmonic-balance branch of the branches stage (exact periodic orbits by shooting) within
 1 % in theta_peak and in frequency, on a stable part of it; the two come from
@@ -81,7 +81,7 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
 
 
 def test_reference_wing_branches_stage(wing_run):
-    """Issue 5 acceptance 3 as the branches stage runs it (H by convergence, the case's
+    """Harmonic convergence as the branches stage runs it (H by convergence, the case's
     default): every harmonic-balance branch of the reference wing has its balance's
     theta_peak within 1 % of the exact orbits' (hb_theta_peak_error), with the H tried
     recorded. Branches end where they enter a speed window where the linear model is
@@ -103,7 +103,7 @@ def test_reference_wing_branches_stage(wing_run):
     for b in hb:
         for p in b["points"]:
             assert not any(lo <= p["speed"] <= hi for lo, hi in artefact), (b["family"], p["speed"])
-    # issue 5 acceptance 1 on the stage's own output: the points flagged exact_orbit are
+    # periodicity on the stage's own output: the points flagged exact_orbit are
     # periodic orbits of the exported model.npz (DOP853 rtol 1e-10, events at the
     # switches: back to state0 within 1e-6 after one period); stability is reported
     # exactly where they are; nearly every point has one

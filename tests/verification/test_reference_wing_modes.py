@@ -2,7 +2,7 @@
 Fig. 4 (Bae, Inman & Lee 2004; docs/references.md).
 
 - Table 1, direct solution, K_theta = 400 N m/rad: 15.61, 52.79, 64.33, 86.38 Hz,
-  within 3 % (issue 2), with the characters the study names, identified automatically
+  within 3 %, with the characters the study names, identified automatically
   (structure.character): first bending, first torsion, torsion-flapping (the
   flap-dominated mode of the lowest four is the third), second bending.
 - Fig. 4: the flap-dominated mode moves from the first to the second mode near
@@ -10,7 +10,7 @@ Fig. 4 (Bae, Inman & Lee 2004; docs/references.md).
   ("near"), so they are checked within a factor of 2 (10-40 and 150-600 N m/rad);
   ours are reported in docs/structure.md.
 The planform was fitted to the four frequencies (scripts/fit_reference_wing.py), so the
-first check verifies the stored case; the characters and Fig. 4 were not fitted."""
+first check verifies the stored case; the characters and Fig. 4 are not fitted."""
 from pathlib import Path
 
 import numpy as np

@@ -133,7 +133,7 @@ def test_flutter_exact_theodorsen(case):
 
 def test_state_space_flutter_matches_exact(case, model):
     """The RFA state-space model (AeroelasticModel) flutters where the exact
-    frequency-domain equations do: within 1 % in speed and frequency (issue 4), and
+    frequency-domain equations do: within 1 % in speed and frequency, and
     within 3 % of the paper."""
     K = case.hinge.stiffness
     Ue, fe = _flutter_determinant(case)
