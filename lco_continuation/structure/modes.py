@@ -44,7 +44,7 @@ def _lowest_modes(K, M, n: int) -> Tuple[np.ndarray, np.ndarray]:
         lam, vec = sla.eigh(K.toarray(), M.toarray())
         lam, vec = lam[:n], vec[:, :n]
     else:
-        # a fixed starting vector: ARPACK's default is random, which made the modes (and
+        # a fixed starting vector: ARPACK's default is random, which makes the modes (and
         # everything downstream) differ in the last digits from run to run
         v0 = np.random.default_rng(0).standard_normal(ndof)
         lam, vec = spla.eigsh(K.tocsc(), k=n, M=M.tocsc(), sigma=SIGMA, which="LM", v0=v0)
