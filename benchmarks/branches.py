@@ -209,16 +209,16 @@ def main(argv=None):
         print(f"harmonics by convergence: H = {a.harmonics} ({rec}; {time.perf_counter() - t0:.1f} s, not timed)")
     lco, wall, cpu, ds_max = trace_one(model, hinge, speeds, fam, a.points, a.harmonics)
     n = len(lco)
-    shot = int(lco.shooting_converged.sum())
+    n_exact = int(lco.has_exact_orbit.sum())
     nst = int(sum(s is True for s in lco.stable))
     nun = int(sum(s is False for s in lco.stable))
     print(f"\ncontinuation (H = {a.harmonics}, ds_max = {ds_max:g}): {n} points, speeds "
           f"{lco.speed.min():.2f}-{lco.speed.max():.2f} m/s, theta_peak/delta "
           f"{np.nanmin(lco.theta_peak) / d:.3f}-{np.nanmax(lco.theta_peak) / d:.3f}")
-    print(f"  exact orbit + Floquet multipliers at {shot} of {n} points ({nst} stable, {nun} unstable); "
+    print(f"  exact orbit + Floquet multipliers at {n_exact} of {n} points ({nst} stable, {nun} unstable); "
           f"{len(lco.special_points)} special points located; {lco.status[:100]}")
     print(f"  time: {wall:.3f} s wall, {cpu:.3f} s CPU = {1e3 * cpu / n:.2f} ms CPU per point")
-    ok = lco.shooting_converged
+    ok = lco.has_exact_orbit
     if ok.any():
         rel = np.abs(lco.hb_theta_peak[ok] - lco.theta_peak[ok]) / lco.theta_peak[ok]
         print(f"  harmonic balance (H = {a.harmonics}) theta_peak vs the exact orbit's: max {rel.max():.2%}, "

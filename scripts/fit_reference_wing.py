@@ -53,13 +53,12 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
 
 from lco_continuation.aero import aic_table, grid_for_case  # noqa: E402
 from lco_continuation.aero.gaf import gaf, motion_from_structure  # noqa: E402
 from lco_continuation.cases import parse_case  # noqa: E402
-from lco_continuation.cases.load import _CaseLoader  # noqa: E402
+from lco_continuation.cases.yaml_reader import read_yaml  # noqa: E402
 from lco_continuation.flutter.pk import pk_flutter  # noqa: E402
 from lco_continuation.model import AeroelasticModel  # noqa: E402
 from lco_continuation.stages.aero_wing import reference_semichord  # noqa: E402
@@ -94,7 +93,7 @@ UPPER = np.array([1.20, 0.90, 1.20, 50.0, 0.40, 0.60, 0.40])
 
 
 def load_case_data(path) -> dict:
-    return yaml.load(Path(path).read_text(), Loader=_CaseLoader)
+    return read_yaml(Path(path).read_text(), str(path))
 
 
 def parameters_of(data) -> np.ndarray:

@@ -20,7 +20,6 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
 from lco_continuation import api  # noqa: E402
 from lco_continuation.cases import parse_case  # noqa: E402
@@ -30,8 +29,9 @@ CASES = ROOT / "cases"
 
 
 def _case(name, **edits):
-    from lco_continuation.cases.load import _CaseLoader
-    data = yaml.load((CASES / f"{name}.yaml").read_text(), Loader=_CaseLoader)
+    from lco_continuation.cases.yaml_reader import read_yaml
+    path = CASES / f"{name}.yaml"
+    data = read_yaml(path.read_text(), str(path))
     for path, value in edits.items():
         node = data
         *head, last = path.split("__")
@@ -67,7 +67,8 @@ class Table:
                 if isinstance(v, float):
                     return f"{v:.4g}"
                 return str(v)
-            gap = "" if r["gap_percent"] is None else f"{r['gap_percent']:+.2f} %"
+            # two significant digits: no more than the 4 of "ours" resolve
+            gap = "" if r["gap_percent"] is None else f"{r['gap_percent']:+.2g} %"
             unit = f" {r['unit']}" if r["unit"] and r["ours"] is not None else ""
             out.append(f"| {r['quantity']} | {f(r['published'])}{unit} | {f(r['ours'])}{unit} | {gap} | {r['note']} |")
         return "\n".join(out) + "\n"

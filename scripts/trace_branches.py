@@ -62,7 +62,8 @@ def main(argv=None):
     from lco_continuation.hb.tracing import TraceOptions, trace_branches, trace_in_parameter
     from lco_continuation.model import AeroelasticModel
     from lco_continuation.plotting.branches import plot_amplitude
-    from lco_continuation.stages.branches import DEFAULT_HARMONICS, invalid_speed_windows
+    from lco_continuation.flutter import extrapolation_windows
+    from lco_continuation.hb import DEFAULT_HARMONICS
     from lco_continuation.store import RunDirectory
 
     case = load_case(a.case)
@@ -88,7 +89,8 @@ def main(argv=None):
     # at the case's hinge stiffness)
     invalid = ()
     if (out / "results.json").exists():
-        invalid = invalid_speed_windows(json.loads((out / "results.json").read_text()).get("flutter"))
+        fl = json.loads((out / "results.json").read_text()).get("flutter") or {}
+        invalid = extrapolation_windows(fl.get("unstable_windows_with_extrapolation"), fl.get("unstable_windows"))
         if invalid:
             print(f"branches end at the RFA-extrapolation windows {list(invalid)} m/s (flutter stage)")
     opts = TraceOptions(harmonics=a.harmonics or DEFAULT_HARMONICS, method=a.method,

@@ -26,12 +26,14 @@ class Estimate:
 
 
 def _fe_dofs(case) -> float:
-    """Plate DOFs (w, theta_x, theta_y per node) of the structured mesh, with the hinge
-    line's duplicated nodes."""
+    """Free plate DOFs of the structured mesh (structure.mesh.mesh_dofs, counted without
+    building it)."""
     if case.structure is None:
         return 3.0
+    from ..geometry import WingGeometry
+    from ..structure.mesh import mesh_dofs
     m = case.structure.mesh
-    return 3.0 * (m.chordwise + 1) * (m.spanwise + 2)
+    return float(mesh_dofs(WingGeometry.from_spec(case.structure), m.chordwise, m.spanwise))
 
 
 def _aero_boxes(case) -> float:

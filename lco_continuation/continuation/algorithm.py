@@ -14,8 +14,10 @@ from .events import BRANCH_POINT, FOLD, Event, PointView
 from .options import ContinuationOptions
 from .problem import ContinuationProblem
 
-#: a stop rule: ``stop(point) -> None`` to go on, else ``(reason, completed)``
-StopRule = Callable[[PointView], Optional[Tuple[str, bool]]]
+#: a stop rule: ``stop(point) -> None`` to go on, else ``(reason, completed)`` or
+#: ``(reason, completed, kind)``, ``kind`` any value the caller uses to tell its ends
+#: apart (kept on the branch as ``stop_kinds``)
+StopRule = Callable[[PointView], Optional[tuple]]
 
 
 class _Corrected:
@@ -66,6 +68,8 @@ def _newton(problem, z, opts, bordered: Optional[Tuple[np.ndarray, np.ndarray]])
                 A = np.vstack([J, t[None, :]])
                 dz = np.linalg.solve(A, -np.concatenate([F, [t @ (z - zp)]]))
         except np.linalg.LinAlgError:
+            return _Corrected(z, F, J, it, False, resnorm)
+        if not np.all(np.isfinite(dz)):          # a singular system solved to inf or NaN
             return _Corrected(z, F, J, it, False, resnorm)
         z = z + dz
         small = np.max(np.abs(dz)) <= opts.step_tol * (1.0 + np.max(np.abs(z)))
@@ -132,7 +136,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
     if opts.detect_branch_points:
         evs.insert(1 if opts.detect_folds else 0, BRANCH_POINT)
 
-    def finish(points, sps, completed, reason, end):
+    def finish(points, sps, completed, reason, end, stop_kinds=()):
         Z = np.array([c.z for c in points])
         T = np.array([c.tangent for c in points])
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(Z, axis=0), axis=1))])
@@ -142,7 +146,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         mon = {k: np.array([c.monitor[k] for c in points]) for k in sorted(keys)}
         return Branch(Z[:, :n], Z[:, n], T, s, np.array([c.iterations for c in points]),
                       np.array([c.resnorm for c in points]), mon, sps, opts, completed,
-                      reason, problem.parameter_name, end)
+                      reason, problem.parameter_name, end, stop_kinds)
 
     def with_monitor(c):
         if monitor is not None:
@@ -259,7 +263,8 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         if stop is not None:
             verdict = stop(vb)
             if verdict is not None:
-                return finish(points, sps, bool(verdict[1]), str(verdict[0]), End.STOP_RULE)
+                return finish(points, sps, bool(verdict[1]), str(verdict[0]), End.STOP_RULE,
+                              tuple(verdict[2:3]))
         if (opts.closed_loop_tol is not None and len(points) > opts.closed_loop_min_points
                 and np.linalg.norm(b.z - points[0].z) < opts.closed_loop_tol):
             return finish(points, sps, True, "closed loop: returned to the first point", End.CLOSED_LOOP)

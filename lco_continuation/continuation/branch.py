@@ -53,8 +53,9 @@ class Branch:
     arclength ``s`` (npts,), Newton iterations and final residual norms per point,
     ``monitor`` arrays per point (name -> (npts, ...)), ``special_points``, the
     ``options`` used, ``completed`` (False: stopped early), the ``reason`` it ended
-    (for a two-sided branch, both ends') and the ``end`` (:class:`End`; JOINED for a
-    two-sided branch)."""
+    (for a two-sided branch, both ends'), the ``end`` (:class:`End`; JOINED for a
+    two-sided branch) and ``stop_kinds``, the kinds the stop rule gave at the ends it
+    stopped (its verdict's third item, where it gave one)."""
 
     u: np.ndarray
     p: np.ndarray
@@ -69,6 +70,7 @@ class Branch:
     reason: str
     parameter_name: str = "p"
     end: End = End.STOP_RULE
+    stop_kinds: Tuple[object, ...] = ()
 
     def __post_init__(self):
         for name in ("u", "p", "tangent", "s", "newton_iterations", "residual_norm"):
@@ -96,7 +98,7 @@ class Branch:
         return Branch(self.u[::-1], self.p[::-1], -self.tangent[::-1], self.s[-1] - self.s[::-1],
                       self.newton_iterations[::-1], self.residual_norm[::-1],
                       {k: v[::-1] for k, v in self.monitor.items()}, sp, self.options,
-                      self.completed, self.reason, self.parameter_name, self.end)
+                      self.completed, self.reason, self.parameter_name, self.end, self.stop_kinds)
 
     def plot(self, component: Optional[int] = None, ax=None):
         """p against |u| (or against ``u[:, component]``), special points marked."""
@@ -131,4 +133,4 @@ def join(lower: Branch, upper: Branch) -> Branch:
                   np.concatenate([lo.newton_iterations, upper.newton_iterations[1:]]),
                   np.concatenate([lo.residual_norm, upper.residual_norm[1:]]),
                   mon, sps, upper.options, lower.completed and upper.completed, reason,
-                  upper.parameter_name, End.JOINED)
+                  upper.parameter_name, End.JOINED, lower.stop_kinds + upper.stop_kinds)

@@ -5,9 +5,9 @@ from .analysis import FlutterResult, flutter_analysis
 from .pk import PKResult, TabulatedGAF, pk_flutter
 from .rootlocus import (FlutterCrossing, RootLocus, flutter_crossings, in_vacuo_modes,
                         root_locus, state_matrices)
-from .sweep import HingeSweep, hinge_sweep, log_stiffnesses, unstable_windows
+from .sweep import HingeSweep, extrapolation_windows, hinge_sweep, log_stiffnesses, unstable_windows
 
 __all__ = ["FlutterCrossing", "FlutterResult", "HingeSweep", "PKResult", "RootLocus",
-           "TabulatedGAF", "flutter_analysis", "flutter_crossings", "hinge_sweep",
+           "TabulatedGAF", "extrapolation_windows", "flutter_analysis", "flutter_crossings", "hinge_sweep",
            "in_vacuo_modes", "log_stiffnesses", "pk_flutter", "root_locus",
            "state_matrices", "unstable_windows"]

@@ -46,6 +46,15 @@ def unstable_windows(rl: RootLocus, extrapolated: bool = False) -> Tuple[Tuple[f
     return tuple(out)
 
 
+def extrapolation_windows(with_extrapolation, in_table) -> Tuple[Tuple[float, float], ...]:
+    """The speed windows of ``with_extrapolation`` (:func:`unstable_windows` with
+    ``extrapolated=True``) not among ``in_table`` (without): where the linear model is
+    unstable only through the rational approximation's extrapolation beyond the
+    tabulated k, so the model is not valid there."""
+    real = [tuple(w) for w in in_table or ()]
+    return tuple(tuple(w) for w in with_extrapolation or () if tuple(w) not in real)
+
+
 @dataclass(frozen=True, eq=False)
 class HingeSweep:
     """Lowest flutter speed per hinge stiffness: ``stiffness`` (nK,) N m/rad, ``flutter``

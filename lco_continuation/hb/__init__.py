@@ -1,5 +1,5 @@
 """Harmonic balance of the aeroelastic model with a piecewise-linear hinge (condensed to
 the hinge angle's Fourier coefficients)."""
-from .problem import SPEED, HarmonicBalance
+from .problem import DEFAULT_HARMONICS, SPEED, HarmonicBalance
 
-__all__ = ["HarmonicBalance", "SPEED"]
+__all__ = ["DEFAULT_HARMONICS", "HarmonicBalance", "SPEED"]

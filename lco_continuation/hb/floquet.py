@@ -536,7 +536,7 @@ def _exact_orbit(hb, u, p, tol: float = 1e-10, flow=None, previous=None,
         return orb
     orb = shoot(hb.model, hinge, U, hb.state0(u, p), 2 * np.pi / w, tol=tol, flow=flow)
     if orb.converged and flows is not None and all(f.ok for f in flows):
-        # the shot orbit's own switching sequence (certified), a seed for the next point
+        # the found orbit's own switching sequence (certified), a seed for the next point
         sw = _relaxed_orbit(hb, u, p, flow, system, tol, periods=0, start=(orb.state0, orb.period))
         if sw is not None and abs(sw.period / orb.period - 1) <= 1e-6:
             object.__setattr__(sw, "method", "switching (from shooting)")

@@ -47,6 +47,9 @@ from ..model import modal
 #: continuation parameters: the model's speed or a parameter of the hinge law
 SPEED = "speed"
 
+#: harmonics H of the balance unless told (docs/nonlinear.md: the convergence study)
+DEFAULT_HARMONICS = 9
+
 
 @dataclass(frozen=True, eq=False)
 class HarmonicBalance:
@@ -60,7 +63,7 @@ class HarmonicBalance:
 
     model: object
     hinge: object
-    harmonics: int = 7
+    harmonics: int = DEFAULT_HARMONICS
     parameter: str = SPEED
     speed: Optional[float] = None
     method: str = "exact"

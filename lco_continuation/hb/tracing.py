@@ -8,6 +8,7 @@ test functions located by bisection like any other event.
 """
 from __future__ import annotations
 
+import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, Tuple
@@ -19,7 +20,7 @@ from ..continuation.algorithm import correct
 from ..periodic.branch import ExactOptions
 from .exact import ExactFamily, exact_family, phase_zero_state, read_orbit
 from .floquet import _flow, balance_sequence, exact_orbit
-from .problem import SPEED, HarmonicBalance
+from .problem import DEFAULT_HARMONICS, SPEED, HarmonicBalance
 
 
 #: how the exact orbits of a balance branch are found (TraceOptions.exact_method)
@@ -46,7 +47,7 @@ class TraceOptions:
     changes, periodic/branch.py, and every point read from it at its own parameter; its
     special points are located on the exact orbits)."""
 
-    harmonics: Optional[int] = 9
+    harmonics: Optional[int] = DEFAULT_HARMONICS
     method: str = "exact"
     floquet: bool = True
     amplitude_max: float = 20.0
@@ -72,14 +73,24 @@ class TraceOptions:
         return None
 
 
+class LCOEnd(enum.Enum):
+    """Why the harmonic-balance continuation ended a branch at one of its ends (its
+    own stop rule; the generic ends are :class:`~lco_continuation.continuation.End`)."""
+
+    AMPLITUDE_LIMIT = "amplitude_limit"
+    GRAZING = "grazing"
+    INVALID_SPEED_WINDOW = "invalid_speed_window"
+    TABULATED_K_EXCEEDED = "tabulated_k_exceeded"
+
+
 @dataclass(frozen=True, eq=False)
 class LCOBranch:
     """One LCO branch: arrays per point (``speed`` m/s, ``parameter`` value of the
     continuation parameter, ``frequency_hz``, ``period`` s, ``theta_peak`` rad (exact
-    orbit where the shooting converged, else harmonic balance), ``hb_theta_peak``
+    orbit where one was found, else harmonic balance), ``hb_theta_peak``
     (the balance's),
     ``theta1`` rad, ``stable`` (object array: True/False/None), ``max_floquet_modulus``
-    (NaN where unknown), ``state0`` (npts, N), ``shooting_converged``), the
+    (NaN where unknown), ``state0`` (npts, N), ``has_exact_orbit`` (bool per point)), the
     ``special_points`` (dicts), ``status``/``reason``, the seed's describing-function
     ``family`` label, the continuation :class:`~lco_continuation.continuation.Branch`
     and ``continuation_index``, the indices of its points kept here (an end point whose
@@ -104,7 +115,7 @@ class LCOBranch:
     stable: np.ndarray
     max_floquet_modulus: np.ndarray
     state0: Optional[np.ndarray]
-    shooting_converged: np.ndarray
+    has_exact_orbit: np.ndarray
     special_points: Tuple[dict, ...]
     freeplay: float
     continuation: object = field(default=None, repr=False)
@@ -120,6 +131,16 @@ class LCOBranch:
     def status(self) -> str:
         return "completed" if self.completed else f"stopped: {self.reason}"
 
+    @property
+    def ends(self) -> Tuple[LCOEnd, ...]:
+        """The :class:`LCOEnd` of each end the balance's stop rule ended."""
+        return tuple(k for k in getattr(self.continuation, "stop_kinds", ()) if isinstance(k, LCOEnd))
+
+    @property
+    def entered_invalid_window(self) -> bool:
+        """An end of the branch is the edge of a speed window where the model is not valid."""
+        return LCOEnd.INVALID_SPEED_WINDOW in self.ends
+
     def section(self, branch_id=None) -> dict:
         """The results.json entry of this branch (docs/contract.md)."""
         pts = []
@@ -133,8 +154,8 @@ class LCOBranch:
                   "max_floquet_modulus": None if not np.isfinite(mm) else float(mm),
                   # the point's speed, period, theta_peak and state0 are an exact periodic
                   # orbit's (else the harmonic balance's, and stability is not determined)
-                  "exact_orbit": bool(self.shooting_converged[i])}
-            if not self.shooting_converged[i] and self.exact_reason is not None:
+                  "exact_orbit": bool(self.has_exact_orbit[i])}
+            if not self.has_exact_orbit[i] and self.exact_reason is not None:
                 pt["exact_orbit_reason"] = str(self.exact_reason[i])
             if self.state0 is not None:
                 pt["state0"] = [float(v) for v in self.state0[i]]
@@ -143,7 +164,8 @@ class LCOBranch:
             pts.append(pt)
         out = {"id": self.id if branch_id is None else branch_id, "family": self.family,
                "method": self.method, "harmonics": self.harmonics,
-               "parameter": self.parameter, "status": self.status, "points": pts,
+               "parameter": self.parameter, "status": self.status,
+               "ends": [e.value for e in self.ends], "points": pts,
                "special_points": [dict(sp) for sp in self.special_points]}
         err = hb_error(self)
         if np.isfinite(err):
@@ -316,12 +338,12 @@ class _Tracer:
                 out["exact_speed"], out["exact_value"] = hb.speed_at(pf), orb.parameter_value
             hm = orb.half_multipliers
             out.update(max_modulus=orb.max_modulus, exact_theta_peak=orb.theta_peak,
-                       shot=1.0, multipliers=np.sort_complex(orb.multipliers[1:]),
+                       has_orbit=1.0, multipliers=np.sort_complex(orb.multipliers[1:]),
                        switching=float(orb.method.startswith("switching")),
                        half_multipliers=np.full(N, np.nan + 0j) if hm is None else np.sort_complex(hm))
         else:
             out["exact_reason"] = why
-            out.update(max_modulus=np.nan, exact_theta_peak=np.nan, shot=0.0,
+            out.update(max_modulus=np.nan, exact_theta_peak=np.nan, has_orbit=0.0,
                        multipliers=np.full(N - 1, np.nan + 0j), switching=0.0,
                        half_multipliers=np.full(N, np.nan + 0j))
         out["state0"], out["period"] = x0, T
@@ -403,28 +425,30 @@ class _Tracer:
             peak = max(abs(lo), abs(hi))
             if peak > amax:
                 return (f"amplitude limit: theta_peak / delta = {peak / self.delta:.3g} > "
-                        f"{self.opts.amplitude_max:g} at speed {v.monitor['speed']:.6g} m/s", True)
+                        f"{self.opts.amplitude_max:g} at speed {v.monitor['speed']:.6g} m/s", True,
+                        LCOEnd.AMPLITUDE_LIMIT)
             if np.all((bp < lo) | (bp > hi)):
                 return ("grazing: the orbit no longer reaches a gap edge (inside one linear "
                         f"region: the neutral orbit of the linear system) at speed "
-                        f"{v.monitor['speed']:.6g} m/s", True)
+                        f"{v.monitor['speed']:.6g} m/s", True, LCOEnd.GRAZING)
             if np.all(np.abs(np.abs(bp) - peak) <= 1e-4 * np.abs(bp)) and v.tangent is not None and \
                     abs(v.tangent[-1]) < 0.05:
                 # at grazing the branch turns into the vertical of the neutral linear
                 # orbit (the balance is not smooth there): end rather than creep on
                 return ("grazing: theta_peak within 1e-4 of the gap edge, the branch turning "
-                        f"vertical at speed {v.monitor['speed']:.6g} m/s", True)
+                        f"vertical at speed {v.monitor['speed']:.6g} m/s", True, LCOEnd.GRAZING)
             win = self.opts.invalid_window(v.monitor["speed"]) if self.parameter == SPEED else None
             if win is not None:
                 return (f"entered the speed window {win[0]:.6g}-{win[1]:.6g} m/s where the linear model "
                         "is unstable only through the rational approximation's extrapolation beyond "
                         f"the tabulated k (at speed {v.monitor['speed']:.6g} m/s): the model is not "
-                        "valid there", False)
+                        "valid there", False, LCOEnd.INVALID_SPEED_WINDOW)
             k = self.reduced_frequency(v.monitor["omega"], v.monitor["speed"])
             if self.k_max is not None and k > self.k_max * (1 + 1e-9):
                 return (f"left the tabulated aerodynamics: reduced frequency k = {k:.3g} > "
                         f"k_max = {self.k_max:.3g} at speed {v.monitor['speed']:.6g} m/s "
-                        "(the rational approximation is extrapolated beyond)", True)
+                        "(the rational approximation is extrapolated beyond)", True,
+                        LCOEnd.TABULATED_K_EXCEEDED)
             return None
         return rule
 
@@ -455,7 +479,7 @@ class _Tracer:
                                       stop=self.stop(hb), start_constraint=start_constraint)
 
 
-_ORBIT_KEYS = ("exact_speed", "exact_value", "max_modulus", "exact_theta_peak", "shot",
+_ORBIT_KEYS = ("exact_speed", "exact_value", "max_modulus", "exact_theta_peak", "has_orbit",
                "multipliers", "switching", "state0", "period", "half_multipliers", "exact_reason")
 
 
@@ -513,12 +537,12 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str, exact_cache=None) -> LCO
     n = keep.size
     if tr.opts.floquet:
         _fill_orbits(tr, hb, br, keep, mon)
-        shot = mon["shot"] > 0.5
-        mm = np.where(shot, mon["max_modulus"], np.nan)
-        stable = np.array([bool(m < 1.0) if s else None for s, m in zip(shot, mm)], dtype=object)
-        peak = np.where(shot, mon["exact_theta_peak"], np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"])))
+        found = mon["has_orbit"] > 0.5
+        mm = np.where(found, mon["max_modulus"], np.nan)
+        stable = np.array([bool(m < 1.0) if s else None for s, m in zip(found, mm)], dtype=object)
+        peak = np.where(found, mon["exact_theta_peak"], np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"])))
     else:
-        shot = np.zeros(n, bool)
+        found = np.zeros(n, bool)
         mm = np.full(n, np.nan)
         stable = np.array([None] * n, dtype=object)
         peak = np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"]))
@@ -558,7 +582,7 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str, exact_cache=None) -> LCO
                      br.completed, br.reason, np.asarray(mon["exact_speed"]), np.asarray(mon["exact_value"]),
                      1.0 / period, period, peak,
                      np.maximum(np.abs(mon["hb_theta_min"]), np.abs(mon["hb_theta_max"])),
-                     np.asarray(mon["theta1"]), stable, mm, np.asarray(mon["state0"]), shot,
+                     np.asarray(mon["theta1"]), stable, mm, np.asarray(mon["state0"]), found,
                      tuple(sps), tr.delta, br, keep,
                      exact_reason=np.asarray(mon["exact_reason"], object) if "exact_reason" in mon else None)
 
@@ -574,16 +598,16 @@ def _fill_orbits(tr: _Tracer, hb, br, keep, mon, max_gap: int = 8):
     of the linear interpolation between them: the same orbit, not a neighbouring one).
     ``mon`` (the kept points' monitor arrays) is updated in place."""
     recs = [tr._records.get((np.asarray(br.u[i], float).tobytes(), float(br.p[i]))) for i in keep]
-    shot = mon["shot"] > 0.5
+    found = mon["has_orbit"] > 0.5
     n = len(keep)
     j = 0
     while j < n:
-        if shot[j]:
+        if found[j]:
             j += 1
             continue
         a = j - 1
         b = j
-        while b < n and not shot[b]:
+        while b < n and not found[b]:
             b += 1
         gap = list(range(j, b))
         j = b
@@ -599,7 +623,7 @@ def _fill_orbits(tr: _Tracer, hb, br, keep, mon, max_gap: int = 8):
                     continue
                 tr._orbits = hist[::-1]
                 out, record = tr.exact_point(hb, br.u[keep[g]], br.p[keep[g]])
-                if out["shot"] < 0.5 or abs(out["exact_theta_peak"] - want) > tol:
+                if out["has_orbit"] < 0.5 or abs(out["exact_theta_peak"] - want) > tol:
                     continue
                 for k in _ORBIT_KEYS:
                     mon[k][g] = out[k]
@@ -848,7 +872,7 @@ def hb_error(lco: LCOBranch) -> float:
     (next to a fold the exact orbit may have been found with the parameter freed, at
     another speed: there the difference is not the balance's truncation error); NaN if
     there is none."""
-    ok = np.asarray(lco.shooting_converged, bool).copy()
+    ok = np.asarray(lco.has_exact_orbit, bool).copy()
     cb, idx = lco.continuation, lco.continuation_index
     if cb is not None and idx is not None and "value" in cb.monitor:
         own = np.asarray(cb.monitor["value"], float)[idx]
@@ -915,9 +939,9 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
             break
         err = hb_error(cand)
         record.append({"harmonics": int(H), "branch_error": err if np.isfinite(err) else None,
-                       "points": len(cand), "exact_orbits": int(np.sum(cand.shooting_converged))})
+                       "points": len(cand), "exact_orbits": int(np.sum(cand.has_exact_orbit))})
         log(f"[branches] {cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
-            f"exact orbits' over {int(np.sum(cand.shooting_converged))} of {len(cand)} points")
+            f"exact orbits' over {int(np.sum(cand.has_exact_orbit))} of {len(cand)} points")
         cands.append((err if np.isfinite(err) else -1.0, cand))
         if not np.isfinite(err) or err <= branch_tol:
             break

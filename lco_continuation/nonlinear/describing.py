@@ -47,6 +47,34 @@ class DescribingFunctionFamily:
     def omega(self) -> np.ndarray:
         return 2 * np.pi * self.frequency_hz
 
+    def special_points(self, freeplay: float) -> list:
+        """Grazing (the first point at the gap edge ``freeplay`` rad) and the folds in speed."""
+        s, f, a = self.speed, self.frequency_hz, self.amplitude
+        out = []
+        if a[0] <= freeplay * (1 + 1e-6):
+            out.append({"type": "grazing", "speed": float(s[0]), "frequency_hz": float(f[0]),
+                        "theta_peak": float(a[0])})
+        for i in range(1, len(s) - 1):
+            if (s[i] - s[i - 1]) * (s[i + 1] - s[i]) < 0:
+                out.append({"type": "fold", "speed": float(s[i]), "frequency_hz": float(f[i]),
+                            "theta_peak": float(a[i])})
+        return out
+
+    def section(self, branch_id: int, freeplay: float, amplitude_max: float = 20.0) -> dict:
+        """The family as a results.json branch (method "describing_function", one
+        harmonic; docs/contract.md); a single point is a completed family only at the
+        amplitude limit ``amplitude_max`` theta / delta."""
+        pts = [{"speed": float(self.speed[i]), "frequency_hz": float(self.frequency_hz[i]),
+                "period": 1.0 / float(self.frequency_hz[i]),
+                "theta_peak": float(self.amplitude[i]), "theta1": float(self.amplitude[i]),
+                "stable": bool(self.stable[i]), "max_floquet_modulus": None}
+               for i in range(len(self))]
+        whole = len(self) > 1 or self.amplitude[-1] >= 0.999 * amplitude_max * freeplay
+        status = "completed" if whole else "stopped: a single describing-function point"
+        return {"id": branch_id, "family": f"DF {self.id}: {self.mode}",
+                "method": "describing_function", "harmonics": 1, "status": status,
+                "points": pts, "special_points": self.special_points(freeplay)}
+
 
 @dataclass(frozen=True, eq=False)
 class DescribingFunctionResult:

@@ -7,6 +7,7 @@ from html import escape
 from pathlib import Path
 from typing import Optional
 
+from ..flutter.sweep import extrapolation_windows
 from . import answers
 from .html import figure, key_value, swatch, table
 from .units import number, percent, quantity, span, spans
@@ -87,7 +88,7 @@ def flutter(results: dict, out: Path) -> str:
                      quantity(cc.get("frequency_hz"), "Hz"), cc.get("mode") or ""])
     parts = [table(rows, ("method", "speed", "frequency", "flutter mode"), numeric=(1, 2)),
              f"<p>Unstable speeds of the linear model: {escape(spans(fl.get('unstable_windows') or [], 'm/s'))}."]
-    ext = [w for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in (fl.get("unstable_windows") or [])]
+    ext = extrapolation_windows(fl.get("unstable_windows_with_extrapolation"), fl.get("unstable_windows"))
     if ext:
         parts[-1] += (f" Unstable only through the rational approximation's extrapolation (the model "
                       f"is not valid there): {escape(spans(ext, 'm/s'))}.")

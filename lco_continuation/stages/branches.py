@@ -12,48 +12,23 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Optional
 
 import numpy as np
 
-#: default number of harmonics (docs/nonlinear.md: the convergence study)
-DEFAULT_HARMONICS = 9
+from ..flutter import extrapolation_windows
+from ..hb import DEFAULT_HARMONICS
 
 
 def _df_sections(df, start_id: int):
     """DF families as contract branches (method "describing_function")."""
-    out = []
-    for fam in df.families:
-        pts = []
-        for i in range(len(fam)):
-            f = float(fam.frequency_hz[i])
-            pts.append({"speed": float(fam.speed[i]), "frequency_hz": f, "period": 1.0 / f,
-                        "theta_peak": float(fam.amplitude[i]), "theta1": float(fam.amplitude[i]),
-                        "stable": bool(fam.stable[i]), "max_floquet_modulus": None})
-        sps = []
-        if fam.amplitude[0] <= df.freeplay * (1 + 1e-6):
-            sps.append({"type": "grazing", "speed": float(fam.speed[0]),
-                        "frequency_hz": float(fam.frequency_hz[0]), "theta_peak": float(fam.amplitude[0])})
-        s = fam.speed
-        for i in range(1, len(s) - 1):
-            if (s[i] - s[i - 1]) * (s[i + 1] - s[i]) < 0:
-                sps.append({"type": "fold", "speed": float(s[i]), "frequency_hz": float(fam.frequency_hz[i]),
-                            "theta_peak": float(fam.amplitude[i])})
-        end = ("completed" if fam.amplitude[-1] >= 0.999 * df.freeplay * 20 or len(fam) > 1
-               else "stopped: a single describing-function point")
-        out.append({"id": start_id + len(out), "family": f"DF {fam.id}: {fam.mode}",
-                    "method": "describing_function", "harmonics": 1, "status": end,
-                    "points": pts, "special_points": sps})
-    return out
+    return [fam.section(start_id + i, df.freeplay) for i, fam in enumerate(df.families)]
 
 
-def invalid_speed_windows(flutter: dict) -> tuple:
-    """The speed windows (m/s) where the linear model is unstable only through the
-    rational approximation's extrapolation beyond the tabulated k: the flutter section's
-    ``unstable_windows_with_extrapolation`` less its ``unstable_windows``. The model is
-    not valid there (TraceOptions.invalid_speeds)."""
+def _invalid_speeds(flutter: Optional[dict]) -> tuple:
+    """The speed windows where the model is not valid, from the flutter section."""
     fl = flutter or {}
-    real = fl.get("unstable_windows") or []
-    return tuple(tuple(w) for w in fl.get("unstable_windows_with_extrapolation") or [] if w not in real)
+    return extrapolation_windows(fl.get("unstable_windows_with_extrapolation"), fl.get("unstable_windows"))
 
 
 def _memo_crossings():
@@ -70,75 +45,8 @@ def _memo_crossings():
     return crossings
 
 
-def _lowest_speed(model, hinge, lcos, df, speeds, amplitude_max, crossings, log, artefact=()):
-    """The lowest LCO speed three ways: IPOPT on the HB equations (seeded at each
-    branch's slowest point), the folds located by continuation, Tang's rule. The
-    optimisation is bounded to the branch's side of the ``artefact`` speed windows (where
-    the linear model is unstable only through the RFA's extrapolation; the branches end
-    at their edges)."""
-    from ..hb.optimize import lowest_lco_speed_on_branch
-    from ..nonlinear.describing import tang_rule
-    per = []
-    for b in lcos:
-        if b.parameter != "speed":
-            continue
-        # not into a window where the model is not valid (the branch ended at its edge)
-        lo = max([speeds[0]] + [w[1] for w in artefact if w[1] <= b.speed.min() * (1 + 1e-9)])
-        hi = min([speeds[-1]] + [w[0] for w in artefact if w[0] >= b.speed.max() * (1 - 1e-9)])
-        r = lowest_lco_speed_on_branch(model, hinge, b, (lo, hi), amplitude_max)
-        d = {"branch": b.id}
-        d.update(r.summary())
-        # the same speed from the continuation: the branch's lowest fold and lowest point
-        bf = [sp["speed"] for sp in b.special_points if sp["type"] == "fold"]
-        d["continuation_fold"] = min(bf) if bf else None
-        d["continuation_lowest_point"] = float(np.min(b.speed))
-        # against the fold where IPOPT ends on one (no bound active), else the lowest point
-        # (none at the speed bound: the branch ended at a window where the model is not valid)
-        ref = d["continuation_fold"] if d["active_bound"] is None and bf else d["continuation_lowest_point"]
-        d["relative_difference"] = (d["speed"] / ref - 1.0) if d["success"] and \
-            d["active_bound"] != "speed_range" else None
-        per.append(d)
-    ok = [d for d in per if d["success"]]
-    best = min(ok, key=lambda d: d["speed"]) if ok else None
-    folds = [(sp["speed"], b.id) for b in lcos for sp in b.special_points if sp["type"] == "fold"]
-    fold = min(folds) if folds else None
-    K_lo = float(hinge.describing_function(hinge.breakpoints[-1] * (1 + 1e-9)))
-    K_hi = float(hinge.describing_function(amplitude_max * hinge.breakpoints[-1]))
-    grid = np.append(np.linspace(K_lo, K_hi, 100), max(hinge.slopes))
-    tang = tang_rule(model, hinge, speeds, stiffnesses=grid, crossings=crossings)
-    lowest_pt = min((float(b.speed.min()) for b in lcos), default=None)
-    note = None
-    failed = [d for d in per if not d["success"]]
-    if best is not None and lowest_pt is not None and best["speed"] > lowest_pt * 1.01 and failed:
-        note = (f"IPOPT did not converge on branch(es) {[d['branch'] for d in failed]} "
-                f"({'; '.join(d['status'] for d in failed)}); the continuation reaches down to "
-                f"{lowest_pt:.6g} m/s there, below the optimisation's {best['speed']:.6g} m/s")
-    out = {
-        "optimisation": best,
-        "note": note,
-        "per_branch": per,
-        "continuation_fold": None if fold is None else {"speed": float(fold[0]), "branch": fold[1]},
-        "continuation_lowest_point": lowest_pt,
-        "tang_rule": None if tang is None else {"speed": tang[0], "stiffness": tang[1], "frequency_hz": tang[2]},
-        "describing_function_lowest": min((float(f.speed.min()) for f in df.families), default=None),
-        "method": ("optimisation: min U subject to the harmonic-balance equations (IPOPT, "
-                   "hb/optimize.py); continuation_fold: the lowest located fold; tang_rule: lowest "
-                   "linear flutter speed over hinge stiffnesses between the in-gap and the full one"),
-    }
-    if best is not None:
-        msg = f"[branches] lowest LCO speed: IPOPT {best['speed']:.6g} m/s"
-        if best["active_bound"] == "speed_range":
-            msg += (f" (branch {best['branch']} at the bound of the speeds where the model is "
-                    "valid: its LCOs continue below it)")
-        if fold is not None:
-            msg += f", fold {fold[0]:.6g} m/s"
-        if tang is not None:
-            msg += f", Tang's rule {tang[0]:.6g} m/s"
-        log(msg)
-    return out
-
-
 def run(ctx) -> list:
+    from ..hb.lowest_speed import lowest_lco_speed
     from ..hb.tracing import TraceOptions, trace_branches, trace_in_parameter
     from ..nonlinear.describing import describing_function_branches
     case = ctx.case
@@ -168,7 +76,7 @@ def run(ctx) -> list:
     # speed windows where the linear model is unstable only through the rational
     # approximation's extrapolation (flutter stage): the model is not valid there, a
     # branch ends at their edge
-    artefact = invalid_speed_windows(ctx.results.get("flutter"))
+    artefact = _invalid_speeds(ctx.results.get("flutter"))
     opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
                         exact_method=cfg.exact_method,
                         floquet=cfg.floquet, invalid_speeds=artefact)
@@ -198,17 +106,12 @@ def run(ctx) -> list:
         sections += _df_sections(df, len(sections) + 1)
     t1 = time.perf_counter()
     ctx.note("lowest LCO speed (IPOPT per branch, Tang's rule)")
-    lowest = _lowest_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings,
-                           ctx.log, artefact)
-    ended = [b.id for b in speed_branches if "entered the speed window" in b.status]
-    if ended:
-        lowest["artefact_warning"] = (
-            f"branch(es) {ended} end where they enter a speed window where the linear model is "
-            f"unstable only through the RFA's extrapolation beyond the tabulated k "
-            f"({', '.join(f'{lo:.2f}-{hi:.2f}' for lo, hi in artefact)} m/s): "
-            "their LCOs may continue below that window's edge, where this model cannot tell "
-            "(tabulate higher k, or rfa.dissipative); the lowest LCO speed is not determined there")
-        ctx.log(f"[branches] warning: {lowest['artefact_warning']}")
+    found = lowest_lco_speed(model, hinge, speed_branches, df, speeds, cfg.amplitude_max, crossings, artefact)
+    lowest = found.section()
+    if found.message():
+        ctx.log(f"[branches] {found.message()}")
+    if found.invalid_window_warning:
+        ctx.log(f"[branches] warning: {found.invalid_window_warning}")
     t_low = time.perf_counter() - t1
     npts = int(sum(len(b) for b in lcos))
     summary.update({
@@ -220,7 +123,7 @@ def run(ctx) -> list:
         "time_describing_function_s": t_df, "time_harmonic_balance_s": t_hb,
         "time_lowest_speed_s": t_low,
         "points": npts,
-        "points_with_exact_orbit": int(sum(int(np.sum(b.shooting_converged)) for b in lcos)),
+        "points_with_exact_orbit": int(sum(int(np.sum(b.has_exact_orbit)) for b in lcos)),
         "branch_ends": [{"branch": i + 1, "status": b.status} for i, b in enumerate(lcos)]})
     ctx.out.write_json("branches_summary.json", summary)
     arrays = {}

@@ -16,6 +16,7 @@ from ..simulate.exact import ExactFlow
 from ..simulate.maps import response_map
 from ..simulate.simulation import simulate
 from ..model.piecewise import piecewise_system
+from ..structure.model import tip_deflection_row
 from .map_rows import RowCache, WorkersLost, dask_map, row_key, serial_map
 
 #: initial angle unit when the hinge is linear (freeplay 0): theta0 = theta0_over_delta x 1 deg
@@ -55,9 +56,9 @@ def _branches(ctx):
 
 def tip_output(ctx, model) -> Tuple[Optional[np.ndarray], str, str]:
     """(row, label, unit) of the tip deflection in modal coordinates, or (None, ...):
-    the plunge for the typical section; for a wing, the out-of-plane deflection w of the
-    tip node nearest the tip mid-chord, from structure.npz (``modes``, ``dof_map`` and
-    ``nodes``)."""
+    the plunge for the typical section; for a wing, the out-of-plane deflection w at the
+    tip (structure.model.tip_deflection_row), from structure.npz (``modes``, ``dof_map``
+    and ``nodes``)."""
     if ctx.case.model == "typical_section":
         row = np.zeros(model.n_modes)
         row[0] = 1.0
@@ -69,16 +70,8 @@ def tip_output(ctx, model) -> Tuple[Optional[np.ndarray], str, str]:
     nodes = st.get("nodes", st.get("node_xy", st.get("node_xyz")))
     if modes is None or dof_map is None or nodes is None or modes.shape[1] != model.n_modes:
         return None, "", ""
-    nodes = np.asarray(nodes, float)
-    dof_map = np.asarray(dof_map, int)
-    free = dof_map[:, 0] >= 0
-    if not np.any(free):
-        return None, "", ""
-    ymax = nodes[free, 1].max()
-    tipn = np.flatnonzero(free & np.isclose(nodes[:, 1], ymax, rtol=0, atol=1e-9 * (1 + abs(ymax))))
-    xm = 0.5 * (nodes[tipn, 0].min() + nodes[tipn, 0].max())
-    k = tipn[np.argmin(np.abs(nodes[tipn, 0] - xm))]
-    return np.asarray(modes, float)[dof_map[k, 0]], "wing-tip deflection w (up)", "m"
+    row = tip_deflection_row(modes, dof_map, nodes)
+    return (None, "", "") if row is None else (row, "wing-tip deflection w (up)", "m")
 
 
 def _family_names(ctx) -> dict:

@@ -58,23 +58,48 @@ class PlateMesh:
         return self.nodes[self.triangles]
 
 
+def _stations(g: WingGeometry, chordwise: int, spanwise: int):
+    """Chord fractions ``xi``, spanwise stations ``ys``, the hinge row ``i_h`` and the
+    control surface's first and last station columns ``(j1, j2)`` (None without one)."""
+    b = g.semi_span
+    if not g.has_control_surface:
+        return np.linspace(0.0, 1.0, chordwise + 1), divide_segments([0.0, b], spanwise), None, None
+    y1, y2 = g.cs_span
+    ybreaks = [0.0] + [v for v in (y1, y2) if 1e-9 * b < v < b * (1 - 1e-9)] + [b]
+    xih = 1.0 - g.cs_chord_fraction
+    xi = divide_segments([0.0, xih, 1.0], chordwise)
+    ys = divide_segments(ybreaks, spanwise)
+    columns = (int(np.argmin(np.abs(ys - y1))), int(np.argmin(np.abs(ys - y2))))
+    return xi, ys, int(np.argmin(np.abs(xi - xih))), columns
+
+
+def mesh_dofs(geometry: WingGeometry, chordwise: int, spanwise: int) -> int:
+    """Free degrees of freedom of the structure on :func:`wing_mesh`'s mesh, counted from
+    its stations without building it (cost estimates): 3 per free wing node off the
+    clamped root, 3 per control-surface node behind its hinge row and 1 per hinge-row
+    node (its rotation; w and the slopes follow the wing's, structure.model)."""
+    xi, ys, i_h, columns = _stations(geometry, chordwise, spanwise)
+    nc, ns = xi.size - 1, ys.size - 1
+    off_root = (nc + 1) * ns
+    if columns is None:
+        return 3 * off_root
+    j1, j2 = columns
+
+    def under(j):        # cell column j lies under the control surface, or off the mesh
+        return j < 0 or j >= ns or j1 <= j < j2
+    # wing nodes behind the hinge row that no wing cell uses
+    unused = (nc - i_h) * sum(1 for j in range(max(j1, 1), j2 + 1) if under(j - 1) and under(j))
+    n_cs = j2 - j1 + 1
+    return 3 * (off_root - unused) + n_cs + 3 * (nc - i_h) * n_cs
+
+
 def wing_mesh(geometry: WingGeometry, chordwise: int, spanwise: int) -> PlateMesh:
     """Structured mesh of ``chordwise`` x ``spanwise`` cells (two triangles
     each); divisions are shared between the fixed part and the control surface in
     proportion to their chord and span."""
     g = geometry
     b = g.semi_span
-    if g.has_control_surface:
-        y1, y2 = g.cs_span
-        ybreaks = [0.0] + [v for v in (y1, y2) if 1e-9 * b < v < b * (1 - 1e-9)] + [b]
-        xih = 1.0 - g.cs_chord_fraction
-        xi = divide_segments([0.0, xih, 1.0], chordwise)
-        i_h = int(np.argmin(np.abs(xi - xih)))
-    else:
-        ybreaks = [0.0, b]
-        xi = np.linspace(0.0, 1.0, chordwise + 1)
-        i_h = None
-    ys = divide_segments(ybreaks, spanwise)
+    xi, ys, i_h, columns = _stations(g, chordwise, spanwise)
     nc, ns = xi.size - 1, ys.size - 1
 
     Y, XI = np.meshgrid(ys, xi, indexing="xy")          # (nc+1, ns+1), [i, j]
@@ -85,9 +110,7 @@ def wing_mesh(geometry: WingGeometry, chordwise: int, spanwise: int) -> PlateMes
     # cells on the control surface
     cs_cell = np.zeros((nc, ns), bool)
     if g.has_control_surface:
-        y1, y2 = g.cs_span
-        j1 = int(np.argmin(np.abs(ys - y1)))
-        j2 = int(np.argmin(np.abs(ys - y2)))
+        j1, j2 = columns
         cs_cell[i_h:, j1:j2] = True
         cs_nodes_grid = grid_id[i_h:, j1:j2 + 1]
         dup = {int(k): (nc + 1) * (ns + 1) + n for n, k in enumerate(cs_nodes_grid.ravel())}

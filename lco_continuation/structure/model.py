@@ -24,7 +24,7 @@ Constraints:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -252,6 +252,23 @@ def build_structure(spec) -> StructuralModel:
                     spec.material.density, spec.thickness,
                     [(m.x, m.y, m.mass) for m in spec.masses],
                     cs.actuator_span if cs is not None else 0.0)
+
+
+def tip_deflection_row(modes, dof_map, nodes) -> Optional[np.ndarray]:
+    """The row of the modal matrix ``modes`` (FE DOFs x modes) that gives the out-of-plane
+    deflection w of the free tip node nearest the tip's mid-chord (``dof_map`` (nodes, 3)
+    FE DOF of each node's w, theta_x, theta_y, -1 where constrained; ``nodes`` (nodes, 2+)
+    x, y), or None without a free node."""
+    nodes = np.asarray(nodes, float)
+    dof_map = np.asarray(dof_map, int)
+    free = dof_map[:, 0] >= 0
+    if not np.any(free):
+        return None
+    ymax = nodes[free, 1].max()
+    tip = np.flatnonzero(free & np.isclose(nodes[:, 1], ymax, rtol=0, atol=1e-9 * (1 + abs(ymax))))
+    xm = 0.5 * (nodes[tip, 0].min() + nodes[tip, 0].max())
+    k = tip[np.argmin(np.abs(nodes[tip, 0] - xm))]
+    return np.asarray(modes, float)[dof_map[k, 0]]
 
 
 def actuator_weights(y_hinge, width: float) -> np.ndarray:

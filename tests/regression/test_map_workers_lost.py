@@ -21,9 +21,9 @@ N_ROWS = 19
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.yaml_reader import _CaseLoader
-    data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(),
-                     Loader=_CaseLoader)
+    from lco_continuation.cases.yaml_reader import read_yaml
+    path = ROOT / "cases" / "conner1997_typical_section.yaml"
+    data = read_yaml(path.read_text(), str(path))
     data.update(name="workers_lost", simulate=[],
                 rfa={"method": "minimum_state", "n_lags": 4, "optimize_lags": False},
                 flutter={"hinge_sweep": {"start": 0.1, "stop": 10.0, "count": 3}},

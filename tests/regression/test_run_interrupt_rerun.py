@@ -16,8 +16,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.yaml_reader import _CaseLoader
-    data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(), Loader=_CaseLoader)
+    from lco_continuation.cases.yaml_reader import read_yaml
+    path = ROOT / "cases" / "conner1997_typical_section.yaml"
+    data = read_yaml(path.read_text(), str(path))
     data["name"] = "interrupt_rerun"
     data["simulate"] = data["simulate"][:1]
     data["map"] = {"speeds": {"start": 4.0, "stop": 22.0, "step": 1.0},

@@ -27,19 +27,25 @@ def test_shipped_cases_fit_their_limits_tenfold(path, capsys):
             assert e.value <= limit / 10, e
 
 
-def _wing(mesh):
+def _wing(mesh, control_surface=None):
     data = yaml.safe_load((ROOT / "cases" / "bae2004_wing_freeplay.yaml").read_text())
     data["structure"]["mesh"] = mesh
+    if control_surface is not None:
+        data["structure"]["control_surface"].update(control_surface)
     return data
 
 
-@pytest.mark.parametrize("chordwise, spanwise", [(16, 28), (6, 8), (30, 10)])
-def test_fe_dofs_estimate_bounds_the_model(chordwise, spanwise):
+@pytest.mark.parametrize("chordwise, spanwise", [(16, 28), (6, 8), (30, 10), (3, 5), (11, 40)])
+@pytest.mark.parametrize("control_surface", [None, {"span_start": 0.0}, {"span_end": 1.0},
+                                             {"span_start": 0.0, "span_end": 1.0}],
+                         ids=["inboard-outboard", "from-root", "to-tip", "whole-span"])
+def test_fe_dofs_estimate_is_the_models_count(chordwise, spanwise, control_surface):
+    """The estimate counts the mesh's free DOFs from its stations: the assembled model
+    has exactly as many, wherever the control surface starts and ends."""
     from lco_continuation.structure import build_structure
-    case = parse_case(_wing({"chordwise": chordwise, "spanwise": spanwise}))
+    case = parse_case(_wing({"chordwise": chordwise, "spanwise": spanwise}, control_surface))
     est = {e.limit: e.value for e in estimate(case)}["fe_dofs"]
-    ndof = build_structure(case.structure).ndof
-    assert ndof <= est <= 1.1 * ndof
+    assert est == build_structure(case.structure).ndof
 
 
 def test_aero_boxes_estimate_is_the_grid():
@@ -61,7 +67,7 @@ def test_sample_rate_bound_is_the_integrators():
 def test_a_limit_is_raised_by_a_case_key():
     data = _wing({"chordwise": 150, "spanwise": 150})
     with pytest.raises(CaseError, match=r"structure.mesh: finite-element degrees of freedom: "
-                                        r"about 6\.886e\+04, more than the limit 6e\+04"):
+                                        r"about 6\.823e\+04, more than the limit 6e\+04"):
         parse_case(data)
     data["limits"] = {"fe_dofs": 100_000}
     assert parse_case(data).limits.fe_dofs == 100_000

@@ -113,10 +113,10 @@ def test_branch_method_certifies_every_point_or_names_the_bound(both_methods):
     total = found = 0
     for b in brs:
         total += len(b)
-        found += int(b.shooting_converged.sum())
-        for ok, why in zip(b.shooting_converged, b.exact_reason):
+        found += int(b.has_exact_orbit.sum())
+        for ok, why in zip(b.has_exact_orbit, b.exact_reason):
             assert ok or ("fold" in why or "end of the exact branch" in why or "off the balance" in why), why
-        assert all((s is not None) == ok for s, ok in zip(b.stable, b.shooting_converged))
+        assert all((s is not None) == ok for s, ok in zip(b.stable, b.has_exact_orbit))
     assert found > 0
 
 

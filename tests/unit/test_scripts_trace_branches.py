@@ -11,7 +11,7 @@ import numpy as np
 from lco_continuation.cases import load_case
 from lco_continuation.hb.tracing import TraceOptions, trace_branches
 from lco_continuation.api import typical_section_model
-from lco_continuation.stages.branches import DEFAULT_HARMONICS
+from lco_continuation.hb import DEFAULT_HARMONICS
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "cases" / "conner1997_typical_section.yaml"

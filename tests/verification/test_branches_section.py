@@ -22,7 +22,7 @@ from lco_continuation.cases import load_case
 from lco_continuation.flutter import flutter_crossings
 from lco_continuation.hb.tracing import TraceOptions, trace_branches, trace_in_parameter
 from lco_continuation.model import AeroelasticModel
-from lco_continuation.stages.branches import DEFAULT_HARMONICS
+from lco_continuation.hb import DEFAULT_HARMONICS
 
 SPEEDS = np.arange(2.0, 26.01, 0.25)
 
@@ -95,8 +95,8 @@ def _to_section(model, hinge, U, y, x0, f, T):
 
 
 def _sample(br, k=4):
-    shot = np.nonzero(br.shooting_converged)[0]
-    return shot[np.linspace(0, shot.size - 1, min(k, shot.size)).astype(int)]
+    exact = np.nonzero(br.has_exact_orbit)[0]
+    return exact[np.linspace(0, exact.size - 1, min(k, exact.size)).astype(int)]
 
 
 def test_every_family_traced(traced):
@@ -104,7 +104,7 @@ def test_every_family_traced(traced):
     assert len(brs) >= 2
     for b in brs:
         assert b.completed, b.reason
-        assert np.mean(b.shooting_converged) > 0.9
+        assert np.mean(b.has_exact_orbit) > 0.9
 
 
 def test_points_are_periodic_orbits_of_the_exported_model(traced):
@@ -164,7 +164,7 @@ def test_stability_against_fd_monodromy_and_perturbed_orbits(traced):
 def test_harmonic_convergence_at_the_default_h(traced):
     _, _, hinge, brs, _ = traced
     for b in brs:
-        ok = b.shooting_converged
+        ok = b.has_exact_orbit
         rel = np.abs(b.hb_theta_peak[ok] - b.theta_peak[ok]) / b.theta_peak[ok]
         assert np.max(rel) < 0.01, (b.id, np.max(rel))
 
@@ -314,7 +314,7 @@ def test_continuation_in_hinge_stiffness_and_ratio(traced):
                 assert min(abs(fk - f) / f for f in freqs) < 5e-3, (par, fk, freqs)
                 met += 1
             val0 = hinge.parameters[par]
-            far = np.flatnonzero(b.shooting_converged & (np.abs(x - val0) > 0.2 * max(abs(val0), 0.1)))
+            far = np.flatnonzero(b.has_exact_orbit & (np.abs(x - val0) > 0.2 * max(abs(val0), 0.1)))
             assert far.size
             i = far[far.size // 2]
             h = hinge.with_parameters(**{par: float(x[i])})
@@ -335,7 +335,8 @@ def test_a_branch_ends_at_a_speed_window_where_the_model_is_not_valid(traced):
     brw, _ = trace_branches(model, hinge, SPEEDS,
                             TraceOptions(harmonics=DEFAULT_HARMONICS, invalid_speeds=((lo, hi),)), df=df)
     assert all(not np.any((x.speed >= lo) & (x.speed <= hi)) for x in brw)
-    ended = [x for x in brw if "entered the speed window" in x.status]
+    ended = [x for x in brw if x.entered_invalid_window]
+    assert all("entered the speed window" in x.status for x in ended)
     assert ended
     # outside the window the same balance: its theta_peak at the piece's speeds on some
     # monotone piece of the same family's branch traced without the window (linear

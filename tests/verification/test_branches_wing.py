@@ -43,15 +43,15 @@ def test_wing_families_are_traced(wing):
     assert len(brs) >= 3
     for b in brs:
         assert len(b) >= 5
-        assert b.shooting_converged.mean() >= 0.3, (b.id, b.family)
+        assert b.has_exact_orbit.mean() >= 0.3, (b.id, b.family)
 
 
 def test_wing_points_are_periodic_orbits_of_the_exported_model(wing):
     model, hinge, brs, _ = wing
     checked = 0
     for b in brs:
-        shot = np.flatnonzero(b.shooting_converged)
-        for i in shot[np.linspace(0, shot.size - 1, min(3, shot.size)).astype(int)]:
+        exact = np.flatnonzero(b.has_exact_orbit)
+        for i in exact[np.linspace(0, exact.size - 1, min(3, exact.size)).astype(int)]:
             x0, T = b.state0[i], b.period[i]
             xT = _integrate(model, hinge, b.speed[i], x0, T)
             assert np.linalg.norm(xT - x0) <= 1e-6 * np.linalg.norm(x0), (b.id, i)
@@ -81,7 +81,7 @@ def test_lco3_harmonic_convergence(lco3):
     against H: H = 9 (enough for the typical section) is more than 1 % off (the switches
     excite the 1.2 kHz mode of the stiff hinge, about the 15th harmonic of the LCO)."""
     from lco_continuation.hb.tracing import hb_error
-    assert lco3.shooting_converged.mean() >= 0.97
+    assert lco3.has_exact_orbit.mean() >= 0.97
     assert hb_error(lco3) <= 0.01
     rec = lco3.harmonic_convergence
     assert [r["branch_error"] for r in rec if r["harmonics"] == lco3.harmonics and "branch_error" in r] \
@@ -103,11 +103,11 @@ def test_lco3_has_an_exact_orbit_at_every_point(wing, lco3):
     b = lco3
     assert len(b) >= 150
     folds = np.array([sp["speed"] for sp in b.special_points if sp["type"] == "fold"])
-    miss = np.flatnonzero(~b.shooting_converged)
+    miss = np.flatnonzero(~b.has_exact_orbit)
     assert miss.size <= 0.03 * len(b)
     for i in miss:
         assert folds.size and np.min(np.abs(folds - b.speed[i])) <= 0.01 * b.speed[i], b.speed[i]
-    assert all((s is not None) == ok for s, ok in zip(b.stable, b.shooting_converged))
+    assert all((s is not None) == ok for s, ok in zip(b.stable, b.has_exact_orbit))
     d = hinge.freeplay
     lower = np.flatnonzero(b.theta_peak < 1.45 * d)
     upper = np.flatnonzero(b.theta_peak > 2.0 * d)
@@ -179,7 +179,7 @@ def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
                             TraceOptions(harmonics=None), df=replace(df, families=(fam,)))
     assert len(brs) == 1
     b = brs[0]
-    assert b.shooting_converged.mean() >= 0.97
+    assert b.has_exact_orbit.mean() >= 0.97
     assert hb_error(b) <= 0.01
     rec = b.harmonic_convergence
     tried = {r["harmonics"]: r.get("branch_error", r.get("seed_error")) for r in rec}
