@@ -22,6 +22,19 @@ WING_CASE = ROOT / "cases" / "bae2004_wing_freeplay.yaml"
 SECTION_CASE = ROOT / "cases" / "conner1997_typical_section.yaml"
 
 
+#: fixtures shared by every test of a pytest session, each built once per process: with pytest-xdist (``--dist loadgroup``)
+#: the tests that use one run in the same worker
+SHARED = {"reference_wing_rfa": "reference_wing", "reference_wing_run": "reference_wing",
+          "section_run": "section_run"}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        groups = {SHARED[f] for f in getattr(item, "fixturenames", ()) if f in SHARED}
+        if groups:
+            item.add_marker(pytest.mark.xdist_group(sorted(groups)[0]))
+
+
 @pytest.fixture(scope="session")
 def reference_wing_rfa(tmp_path_factory):
     """(case, run directory, results) of cases/bae2004_wing_freeplay.yaml after the rfa

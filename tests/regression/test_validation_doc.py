@@ -17,6 +17,10 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+import pytest
+
+#: the slow tier (`-m "not slow"` leaves it out): regenerates the validation page's quick part (about 45 s)
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 

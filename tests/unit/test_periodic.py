@@ -106,6 +106,7 @@ def both_methods(section):
     return point, branch
 
 
+@pytest.mark.slow
 def test_branch_method_certifies_every_point_or_names_the_bound(both_methods):
     """exact_method "branch": every balance point has an exact orbit with multipliers, or
     its reason names the fold or the end of the exact branch that bounds it."""

@@ -212,6 +212,7 @@ def _monotone_pieces(x, y):
     return out
 
 
+@pytest.mark.slow
 def test_freeplay_invariance_of_whole_branches(traced):
     """Pure free-play is homogeneous in delta (docs/nonlinear.md, free-play
     modelling facts): branches traced for delta and 2 delta give the same exact-orbit
@@ -286,6 +287,7 @@ def _at(x, y, x0):
     return [float(np.interp(x0, xs, ys)) for xs, ys in _monotone_pieces(x, y) if xs[0] <= x0 <= xs[-1]]
 
 
+@pytest.mark.slow
 def test_continuation_in_hinge_stiffness_and_ratio(traced):
     """Branches in K_theta and in the stiffness ratio a at a fixed speed U, seeded from
     the speed branches at U: at another value of the parameter (K = 1.5 K_case; a =

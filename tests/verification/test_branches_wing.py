@@ -15,6 +15,9 @@ from lco_continuation.simulate import integrate_events
 from lco_continuation.hb.tracing import TraceOptions, trace_branches
 from lco_continuation.model import AeroelasticModel
 
+#: the slow tier (`-m "not slow"` leaves it out): traces the reference wing's branches (about 35 s) and their harmonic convergence
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def wing(reference_wing_rfa):

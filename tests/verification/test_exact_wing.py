@@ -11,6 +11,9 @@ import pytest
 from lco_continuation.model import AeroelasticModel, piecewise_system
 from lco_continuation.simulate import ExactFlow, integrate_events
 
+#: the slow tier (`-m "not slow"` leaves it out): the reference wing's linear chain (modes, aero, rfa: about 20 s)
+pytestmark = pytest.mark.slow
+
 
 
 @pytest.fixture(scope="module")

@@ -19,6 +19,9 @@ from scipy.optimize import fsolve
 from lco_continuation.flutter import flutter_analysis
 from lco_continuation.model import AeroelasticModel
 
+#: the slow tier (`-m "not slow"` leaves it out): the reference wing's linear chain (modes, aero, rfa: about 20 s)
+pytestmark = pytest.mark.slow
+
 SPEEDS = np.arange(10.0, 400.1, 5.0)
 
 

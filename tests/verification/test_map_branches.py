@@ -9,6 +9,9 @@ import pytest
 from lco_continuation.simulate.classify import Response, match_branch
 from lco_continuation.stages.simulate import branch_curves
 
+#: the slow tier (`-m "not slow"` leaves it out): the reference wing's whole run and the section's map
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def results(section_run):

@@ -11,6 +11,10 @@ import time
 from pathlib import Path
 
 import yaml
+import pytest
+
+#: the slow tier (`-m "not slow"` leaves it out): runs, kills and reruns the lco command (about 20 s)
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -12,6 +12,10 @@ from lco_continuation.cases import load_case
 from lco_continuation.hb.tracing import TraceOptions, trace_branches
 from lco_continuation.api import typical_section_model
 from lco_continuation.hb import DEFAULT_HARMONICS
+import pytest
+
+#: the slow tier (`-m "not slow"` leaves it out): runs scripts/trace_branches.py end to end
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "cases" / "conner1997_typical_section.yaml"

@@ -11,6 +11,9 @@ import pytest
 from lco_continuation.reporting.answers import families
 from lco_continuation.reporting.units import quantity, span
 
+#: the slow tier (`-m "not slow"` leaves it out): the reference wing's and the section's whole runs
+pytestmark = pytest.mark.slow
+
 
 class _Page(HTMLParser):
     """Tags with their attributes, the text of every element with an id, and the cells
@@ -106,7 +109,6 @@ def _check_headline(page, res, freeplay_rad):
         assert row[6] == str(b["harmonics"])
 
 
-@pytest.mark.slow
 def test_wing_report_is_self_contained_and_matches_results(reference_wing_run):
     case, out, res = reference_wing_run
     page = _page(out)
@@ -118,7 +120,6 @@ def test_wing_report_is_self_contained_and_matches_results(reference_wing_run):
     assert res["lowest_lco_speed"]["kind"] == "valid_speed_edge"
 
 
-@pytest.mark.slow
 def test_section_report_is_self_contained_and_matches_results(section_run):
     case, out, res = section_run
     page = _page(out)

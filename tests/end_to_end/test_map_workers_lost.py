@@ -15,6 +15,9 @@ import yaml
 
 from lco_continuation.stages.map_rows import NO_WORKER_TIMEOUT
 
+#: the slow tier (`-m "not slow"` leaves it out): kills a Dask worker in the middle of a map (about 20 s)
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", OMP_NUM_THREADS="1")
 N_ROWS = 19
@@ -60,7 +63,6 @@ def _kill(p):
     p.wait(timeout=30)
 
 
-@pytest.mark.slow
 def test_only_worker_killed_mid_map_then_rerun_equals_serial(tmp_path):
     from distributed import Client, LocalCluster
     case = _case(tmp_path)

@@ -55,6 +55,7 @@ def test_staged_model_equals_in_memory_chain(run):
                        rtol=1e-10, atol=1e-10)
 
 
+@pytest.mark.slow
 def test_branches_stage_in_hinge_stiffness(tmp_path):
     """`branches.parameter: stiffness` with H left to convergence: the stage traces the
     speed branches (each with its H), then branches in K_theta at `branches.speed`, and
