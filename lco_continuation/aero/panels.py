@@ -151,10 +151,12 @@ class PanelGrid:
 
     @property
     def areas(self) -> np.ndarray:
+        """(n,) box areas, m^2."""
         return self.boxes.area
 
     @property
     def normals(self) -> np.ndarray:
+        """(n, 3) unit normals of the boxes."""
         return self.boxes.normal
 
     def plot(self, values=None, ax=None, label: str = "", cmap: str = "RdBu_r"):

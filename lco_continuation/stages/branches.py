@@ -45,23 +45,66 @@ def _memo_crossings():
     return crossings
 
 
+def _not_applicable(ctx, reason: str):
+    """The stage's files and return where the case has no LCO branches to trace."""
+    ctx.out.write_json("branches_summary.json", {"harmonics": None, "parameter": ctx.case.branches.parameter,
+                                                 "reason": reason})
+    ctx.log(f"[branches] {reason}")
+    return _with_lowest([], None, (), 0.0, reason)
+
+
+def _parameter_range(case) -> tuple:
+    """The range of ``branches.parameter`` (hinge parameter, SI units) to continue in."""
+    cfg, h = case.branches, case.hinge
+    if cfg.parameter == "freeplay":
+        lo, hi = cfg.parameter_range or (0.1 * h.freeplay_deg, 2 * h.freeplay_deg)
+        return math.radians(lo), math.radians(hi)
+    if cfg.parameter == "stiffness":
+        return tuple(cfg.parameter_range or (0.1 * h.stiffness, 2 * h.stiffness))
+    return tuple(cfg.parameter_range or (0.0, 1.0))
+
+
+def _arrays(lcos, df) -> dict:
+    """branches.npz: per harmonic-balance branch and per describing-function family."""
+    arrays = {}
+    for i, b in enumerate(lcos, 1):
+        arrays.update({f"b{i}_speed": b.speed, f"b{i}_parameter": b.parameter_value,
+                       f"b{i}_frequency_hz": b.frequency_hz, f"b{i}_period": b.period,
+                       f"b{i}_theta_peak": b.theta_peak, f"b{i}_theta1": b.theta1,
+                       f"b{i}_stable": np.array([-1 if s is None else int(s) for s in b.stable]),
+                       f"b{i}_max_floquet_modulus": b.max_floquet_modulus, f"b{i}_state0": b.state0})
+    for fam in df.families:
+        arrays.update({f"df{fam.id}_amplitude": fam.amplitude, f"df{fam.id}_speed": fam.speed,
+                       f"df{fam.id}_frequency_hz": fam.frequency_hz,
+                       f"df{fam.id}_stable": fam.stable.astype(int)})
+    return arrays
+
+
+def _trace(ctx, model, hinge, speeds, df, opts):
+    """The harmonic-balance branches in speed and, where ``branches.parameter`` is a
+    hinge parameter, continued from them in that parameter: (speed branches, branches)."""
+    from ..hb.tracing import trace_branches, trace_in_parameter
+    cfg = ctx.case.branches
+    ctx.note(f"harmonic balance: {len(df.families)} describing-function families to trace")
+    in_speed, _ = trace_branches(model, hinge, speeds, opts, df=df, log=ctx.log)
+    if cfg.parameter == "speed":
+        return in_speed, in_speed
+    U = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
+    return in_speed, trace_in_parameter(model, hinge, in_speed, cfg.parameter, U,
+                                        _parameter_range(ctx.case), opts, log=ctx.log)
+
+
 def run(ctx) -> list:
     from ..hb.lowest_speed import lowest_lco_speed
-    from ..hb.tracing import TraceOptions, trace_branches, trace_in_parameter
+    from ..hb.tracing import TraceOptions
     from ..nonlinear.describing import describing_function_branches
     case = ctx.case
     cfg = case.branches
-    summary = {"harmonics": None, "parameter": cfg.parameter}
     if not case.has_hinge:
-        summary["reason"] = "no control-surface hinge (clean wing): no hinge nonlinearity, no LCO branches"
-        ctx.out.write_json("branches_summary.json", summary)
-        ctx.log(f"[branches] {summary['reason']}")
-        return _with_lowest([], None, (), 0.0, summary["reason"])
+        return _not_applicable(ctx, "no control-surface hinge (clean wing): no hinge nonlinearity, no LCO branches")
     if case.hinge.freeplay_deg == 0.0:
-        summary["reason"] = "free-play 0: the hinge is linear, no LCO branches (see the flutter section)"
-        ctx.out.write_json("branches_summary.json", summary)
-        ctx.log(f"[branches] {summary['reason']}")
-        return _with_lowest([], None, (), 0.0, summary["reason"])
+        return _not_applicable(ctx, "free-play 0: the hinge is linear, no LCO branches (see the flutter section)")
+    summary = {"harmonics": None, "parameter": cfg.parameter}
     t0 = time.perf_counter()
     model = ctx.model()
     hinge = case.hinge_law()
@@ -80,25 +123,12 @@ def run(ctx) -> list:
     opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
                         exact_method=cfg.exact_method,
                         floquet=cfg.floquet, invalid_speeds=artefact)
-    sections = []
-    lcos = []
-    speed_branches = []
+    speed_branches, lcos = [], []
     if cfg.method in ("harmonic_balance", "both"):
-        ctx.note(f"harmonic balance: {len(df.families)} describing-function families to trace")
-        lcos, _ = trace_branches(model, hinge, speeds, opts, df=df, log=ctx.log)
-        speed_branches = lcos
+        speed_branches, lcos = _trace(ctx, model, hinge, speeds, df, opts)
         if cfg.parameter != "speed":
-            if cfg.parameter == "freeplay":
-                lo, hi = cfg.parameter_range or (0.1 * case.hinge.freeplay_deg, 2 * case.hinge.freeplay_deg)
-                rng = (math.radians(lo), math.radians(hi))
-            elif cfg.parameter == "stiffness":
-                rng = tuple(cfg.parameter_range or (0.1 * case.hinge.stiffness, 2 * case.hinge.stiffness))
-            else:
-                rng = tuple(cfg.parameter_range or (0.0, 1.0))
-            U = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
-            lcos = trace_in_parameter(model, hinge, lcos, cfg.parameter, U, rng, opts, log=ctx.log)
-            summary["speed"] = U
-        sections = [b.section(i + 1) for i, b in enumerate(lcos)]
+            summary["speed"] = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
+    sections = [b.section(i + 1) for i, b in enumerate(lcos)]
     t_hb = time.perf_counter() - t0 - t_df
     Hs = sorted({int(b.harmonics) for b in lcos if b.harmonics})
     summary["harmonics"] = (Hs[0] if len(Hs) == 1 else Hs) if Hs else H
@@ -113,7 +143,6 @@ def run(ctx) -> list:
     if found.invalid_window_warning:
         ctx.log(f"[branches] warning: {found.invalid_window_warning}")
     t_low = time.perf_counter() - t1
-    npts = int(sum(len(b) for b in lcos))
     summary.update({
         "reason": None if sections else "no flutter crossing of the linear model for any hinge "
                   "stiffness between the in-gap and the full one in the speed range: no LCO",
@@ -122,27 +151,11 @@ def run(ctx) -> list:
         "lowest_lco_speed_hb": lowest["continuation_lowest_point"],
         "time_describing_function_s": t_df, "time_harmonic_balance_s": t_hb,
         "time_lowest_speed_s": t_low,
-        "points": npts,
+        "points": int(sum(len(b) for b in lcos)),
         "points_with_exact_orbit": int(sum(int(np.sum(b.has_exact_orbit)) for b in lcos)),
         "branch_ends": [{"branch": i + 1, "status": b.status} for i, b in enumerate(lcos)]})
     ctx.out.write_json("branches_summary.json", summary)
-    arrays = {}
-    for i, b in enumerate(lcos, 1):
-        arrays[f"b{i}_speed"] = b.speed
-        arrays[f"b{i}_parameter"] = b.parameter_value
-        arrays[f"b{i}_frequency_hz"] = b.frequency_hz
-        arrays[f"b{i}_period"] = b.period
-        arrays[f"b{i}_theta_peak"] = b.theta_peak
-        arrays[f"b{i}_theta1"] = b.theta1
-        arrays[f"b{i}_stable"] = np.array([-1 if s is None else int(s) for s in b.stable])
-        arrays[f"b{i}_max_floquet_modulus"] = b.max_floquet_modulus
-        arrays[f"b{i}_state0"] = b.state0
-    for fam in df.families:
-        arrays[f"df{fam.id}_amplitude"] = fam.amplitude
-        arrays[f"df{fam.id}_speed"] = fam.speed
-        arrays[f"df{fam.id}_frequency_hz"] = fam.frequency_hz
-        arrays[f"df{fam.id}_stable"] = fam.stable.astype(int)
-    ctx.out.save_npz("branches.npz", freeplay=np.array(hinge.breakpoints[-1]), **arrays)
+    ctx.out.save_npz("branches.npz", freeplay=np.array(hinge.breakpoints[-1]), **_arrays(lcos, df))
     flutter_speed = (ctx.results.get("flutter") or {}).get("speed")
     _plots(ctx, lcos, df if cfg.parameter == "speed" and cfg.method != "harmonic_balance" else None, case,
            flutter_speed if cfg.parameter == "speed" else None,
