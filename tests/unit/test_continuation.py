@@ -111,3 +111,32 @@ def test_end_is_recorded_as_an_enum():
     bad = ContinuationProblem(lambda u, p: np.array([u[0] ** 2 + 1.0]), lambda u, p: np.array([[2 * u[0], 0.0]]), 1)
     assert continuation(bad, [0.3], 0.0, opts).end is End.START_FAILED
     assert continuation_both_ways(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts).end is End.JOINED
+
+
+def test_stop_kinds_name_the_ends_the_stop_rule_ended():
+    """A stop rule's third item is kept per end, through the join of a two-way branch,
+    in the order of the joined branch (decreasing-p end first); an end the parameter
+    range ended has none."""
+    opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=-1.0, p_max=1.0)
+    stop = lambda v: ("high", True, "HIGH") if v.u[0] > 1.1 else (("low", True, "LOW") if v.u[0] < -1.1 else None)
+    one = continuation(cubic(), [0.0], 0.0, opts, stop=stop)
+    assert one.stop_kinds in (("HIGH",), ("LOW",))
+    both = continuation_both_ways(cubic(), [0.0], 0.0, opts, stop=stop)
+    # p decreases from 0 towards u < 0, past the fold at u = -1/sqrt(3), to u < -1.1
+    assert both.u[0, 0] < -1.1 < 1.1 < both.u[-1, 0]
+    assert both.stop_kinds == ("LOW", "HIGH")
+    assert continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts, direction=-1).stop_kinds == ()
+    assert continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts, stop=lambda v: ("enough", True)).stop_kinds == ()
+
+
+def test_newton_stops_on_a_singular_step():
+    """A Jacobian so nearly singular that the Newton step overflows: Newton fails without
+    evaluating the residual at inf or NaN."""
+    seen = []
+
+    def residual(u, p):
+        seen.append(float(u[0]))
+        return np.array([u[0] ** 2 + 1.0])
+    prob = ContinuationProblem(residual, lambda u, p: np.array([[1e-320, 0.0]]), 1)
+    u, p, ok, _, _ = correct(prob, [0.0], 0.0)
+    assert not ok and all(np.isfinite(seen))

@@ -352,3 +352,27 @@ def test_a_branch_ends_at_a_speed_window_where_the_model_is_not_valid(traced):
                 assert min(abs(pk - v) / pk for v in vals) < 5e-3, U
                 checked += 1
     assert checked >= 3
+
+
+def test_lowest_speed_combines_the_three_estimates(traced):
+    """hb.lowest_speed on the section's branches: the best IPOPT result is the lowest
+    located fold (two algorithms on the same equations, 1e-8), Tang's rule lies below it
+    within 3 % (as above), no window warning without invalid speeds, and one in
+    ``section()`` and the branches' ``ends`` when a branch ends at such a window."""
+    from lco_continuation.hb.lowest_speed import lowest_lco_speed
+    model, _, hinge, brs, df = traced
+    found = lowest_lco_speed(model, hinge, brs, df, SPEEDS)
+    assert found.optimisation["success"] and found.continuation_fold is not None
+    assert found.optimisation["speed"] == pytest.approx(found.continuation_fold[0], rel=1e-8)
+    assert 0 < (found.optimisation["speed"] - found.tang_rule[0]) / found.optimisation["speed"] < 0.03
+    assert found.invalid_window_warning is None and "artefact_warning" not in found.section()
+    assert found.message().startswith("lowest LCO speed: IPOPT")
+    assert found.section()["continuation_fold"] == {"speed": found.continuation_fold[0],
+                                                     "branch": found.continuation_fold[1]}
+    b = max(brs, key=len)
+    lo, hi = np.percentile(b.speed, [40, 60])
+    brw, _ = trace_branches(model, hinge, SPEEDS, TraceOptions(harmonics=DEFAULT_HARMONICS, floquet=False,
+                                                               invalid_speeds=((lo, hi),)), df=df)
+    assert any("invalid_speed_window" in x.section()["ends"] for x in brw)
+    warned = lowest_lco_speed(model, hinge, brw, df, SPEEDS, invalid_speeds=((lo, hi),))
+    assert warned.invalid_window_warning and "artefact_warning" in warned.section()
