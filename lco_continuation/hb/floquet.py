@@ -24,6 +24,7 @@ from ..periodic.flows import mirror_symmetric, region_flows
 from ..periodic.floquet import ordered_multipliers as _ordered_multipliers
 from ..periodic.orbit import PeriodicOrbit
 from ..periodic.shooting import shoot as _shoot_flow
+from ..simulate.exact import FlowStatus
 from .exact import balance_switches
 
 
@@ -558,7 +559,7 @@ def _relaxed_orbit(hb, u, p, flow, system, tol, periods: int = 2, start=None):
     try:
         if periods:
             r = flow.propagate(x, periods * T, states=False)
-            if r.status != "completed":
+            if r.status is not FlowStatus.COMPLETED:
                 return None
             x = r.x_end
         r = flow.propagate(x, 1.6 * T, states=False)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..simulate.exact import FlowStatus
 from .floquet import ordered_multipliers
 from .orbit import PeriodicOrbit
 
@@ -65,8 +66,8 @@ def shoot(flow, x_guess, period_guess: float, tol: float = 1e-10, max_iter: int 
     Mono = None
     for it in range(1, max_iter + 1):
         r = flow.propagate(x, T, jacobian=True, states=False)
-        if r.status != "completed":
-            reason = f"the flow stopped ({r.status})"
+        if r.status is not FlowStatus.COMPLETED:
+            reason = f"the flow stopped ({r.status.value}{': ' + r.reason if r.reason else ''})"
             break
         Mono = r.jacobian
         res = r.x_end - x

@@ -31,6 +31,8 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 from scipy.signal import find_peaks
 
+from .simulation import SimulationStatus
+
 RESPONSES = ("decay", "lco", "periodic", "aperiodic", "divergent")
 
 
@@ -200,11 +202,11 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
                 fundamental_hz=None, period_multiple=None, amplitude_trend=trend,
                 window=(float(t0), t1))
 
-    if sim.status == "failed":
+    if sim.status is SimulationStatus.FAILED:
         # classify what was integrated, saying that the record is cut short
-        inner = classify(replace(sim, status="completed"), system, options)
+        inner = classify(replace(sim, status=SimulationStatus.COMPLETED), system, options)
         return replace(inner, reason=f"record cut short ({sim.reason}); {inner.reason}")
-    if sim.status == "diverged":
+    if sim.status is SimulationStatus.DIVERGED:
         return Response(response="divergent", theta_peak=float(np.abs(th).max()),
                         reason=sim.reason, **base)
     if trend > np.log(o.trend_factor):

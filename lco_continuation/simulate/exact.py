@@ -30,6 +30,7 @@ al. 2008, "Piecewise-smooth dynamical systems", Sec. 2.5): the sensitivity
 """
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
@@ -37,6 +38,14 @@ import numpy as np
 import scipy.linalg as sla
 
 _EPS = np.finfo(float).eps
+
+
+class FlowStatus(str, enum.Enum):
+    """How a propagation ended (:attr:`FlowResult.status`)."""
+
+    COMPLETED = "completed"
+    THETA_LIMIT = "theta_limit"      # |theta| exceeded the requested limit: the motion diverges
+    FAILED = "failed"                # FlowResult.reason says why
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,9 +58,9 @@ class FlowResult:
     ((len(t), N)) the states at the requested ``t_eval`` (None without, or with
     ``states=False``), ``theta`` and ``theta_dot`` (rad, rad/s) the hinge angle and its
     rate there (None without ``t_eval``); ``t_end`` the
-    time reached (the requested duration unless stopped); ``status`` "completed",
-    "theta_limit" (|theta| exceeded the requested limit: the motion diverges) or
-    "failed: <reason>" (too many switches, or chattering at a grazing point).
+    time reached (the requested duration unless stopped); ``status`` a
+    :class:`FlowStatus`, with ``reason`` where it failed (too many switches, chattering
+    at a grazing point, the reference integrator's failure).
     """
 
     x_end: np.ndarray
@@ -61,9 +70,13 @@ class FlowResult:
     t: Optional[np.ndarray] = None
     x: Optional[np.ndarray] = None
     t_end: float = 0.0
-    status: str = "completed"
+    status: FlowStatus = FlowStatus.COMPLETED
     theta: Optional[np.ndarray] = None
     theta_dot: Optional[np.ndarray] = None
+    reason: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", FlowStatus(self.status))
 
     @property
     def segment_durations(self) -> np.ndarray:
@@ -314,7 +327,7 @@ class ExactFlow:
         ``jacobian``: also return d x_end / d x0; ``t_eval``: times (s, increasing, in
         [0, duration]) at which to return the states (``states=False``: only theta and
         theta'); ``theta_limit``: stop when |theta| exceeds it (a divergent motion),
-        with ``status = "theta_limit"``.
+        with status ``FlowStatus.THETA_LIMIT``.
         """
         x0 = np.asarray(x0, float).copy()
         if x0.shape != (self.n_states,):
@@ -342,7 +355,7 @@ class ExactFlow:
         switches, regions = [], [region]
         t_seg = 0.0                        # start time of the current segment
         x_seg = x0
-        status, t_end = "completed", duration
+        status, reason, t_end = FlowStatus.COMPLETED, "", duration
         zero_len = 0
         ie = 0                             # next t_eval index to fill
         while True:
@@ -373,14 +386,15 @@ class ExactFlow:
                 t_end = duration
                 break
             if kind == "limit":
-                status, t_end = "theta_limit", t_stop
+                status, t_end = FlowStatus.THETA_LIMIT, t_stop
                 break
             # a switch across breakpoint `which`
             switches.append(t_stop)
             zero_len = zero_len + 1 if tau == 0.0 else 0
             if len(switches) > max_switches or zero_len > 8:
-                status = (f"failed: more than {max_switches} switches" if zero_len <= 8 else
-                          f"failed: chattering at a grazing point, t = {t_stop:.17g} s")
+                status = FlowStatus.FAILED
+                reason = (f"more than {max_switches} switches" if zero_len <= 8 else
+                          f"chattering at a grazing point, t = {t_stop:.17g} s")
                 t_end = t_stop
                 break
             region = which + 1 if region == which else which
@@ -394,7 +408,7 @@ class ExactFlow:
         return FlowResult(x_end=x_new, jacobian=J, switch_times=np.asarray(switches, float),
                           regions=np.asarray(regions, int), t=te,
                           x=X if te is not None else None, t_end=float(t_end), status=status,
-                          theta=None if te is None else TH[:, 0].copy(),
+                          reason=reason, theta=None if te is None else TH[:, 0].copy(),
                           theta_dot=None if te is None else TH[:, 1].copy())
 
     # ------------------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .exact import FlowResult, initial_region
+from .exact import FlowResult, FlowStatus, initial_region
 
 METHODS = ("RK45", "DOP853")
 
@@ -51,7 +51,7 @@ def integrate_events(system, x0, duration: float, method: str = "DOP853",
     region = initial_region(system, x)
     t = 0.0
     switches, regions = [], [region]
-    status, t_end = "completed", duration
+    status, reason, t_end = FlowStatus.COMPLETED, "", duration
     while True:
         A = np.asarray(system.A[region], float)
         c = np.asarray(system.c[region], float)
@@ -68,7 +68,7 @@ def integrate_events(system, x0, duration: float, method: str = "DOP853",
                         atol=atol, events=events, dense_output=te is not None,
                         max_step=max_step)
         if sol.status < 0:
-            status = f"failed: solve_ivp at t = {sol.t[-1]:.6g} s: {sol.message}"
+            status, reason = FlowStatus.FAILED, f"solve_ivp at t = {sol.t[-1]:.6g} s: {sol.message}"
             t_end, x = float(sol.t[-1]), sol.y[:, -1]
             break
         t_stop = sol.t[-1]
@@ -87,14 +87,15 @@ def integrate_events(system, x0, duration: float, method: str = "DOP853",
             break
         kind = _event_kind(region, nb, hit, theta_limit)
         if kind == "limit":
-            status, t_end, x = "theta_limit", t_stop, x_new
+            status, t_end, x = FlowStatus.THETA_LIMIT, t_stop, x_new
             break
         which = region - 1 if kind == "lower" else region
         region = which if kind == "lower" else which + 1
         switches.append(t_stop)
         regions.append(region)
         if len(switches) > max_switches:
-            status, t_end, x = f"failed: more than {max_switches} switches", t_stop, x_new
+            status, t_end, x = FlowStatus.FAILED, t_stop, x_new
+            reason = f"more than {max_switches} switches"
             break
         t, x = t_stop, x_new
     Xa = None
@@ -103,7 +104,7 @@ def integrate_events(system, x0, duration: float, method: str = "DOP853",
         te = te[: Xa.shape[0]]
     return FlowResult(x_end=x, jacobian=None, switch_times=np.asarray(switches, float),
                       regions=np.asarray(regions, int), t=te, x=Xa, t_end=float(t_end),
-                      status=status)
+                      status=status, reason=reason)
 
 
 def _event(C, b, direction):

@@ -8,13 +8,14 @@ returns an immutable :class:`SimulationResult`.
 """
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
 from ..model.piecewise import piecewise_system
-from .exact import ExactFlow
+from .exact import ExactFlow, FlowStatus
 from .reference import METHODS as REFERENCE_METHODS
 from .reference import integrate_events
 
@@ -25,16 +26,22 @@ METHODS = ("exact",) + REFERENCE_METHODS
 DIVERGENCE_FACTOR = 1000.0
 
 
+class SimulationStatus(str, enum.Enum):
+    """How a time response ended (:attr:`SimulationResult.status`; results.json's words)."""
+
+    COMPLETED = "completed"
+    DIVERGED = "diverged"        # |theta| passed theta_limit, the record ends there
+    FAILED = "failed"            # the integration could not continue (``reason``)
+
+
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
     """One time response.
 
     ``t`` (n,) s on a uniform grid; ``x`` (n, N) states ``[xi', xi, x_a]`` (None when
     not kept); ``theta``, ``theta_dot`` (n,) hinge angle (rad) and rate (rad/s);
-    ``switch_times`` (s) where theta crossed a breakpoint; ``method``; ``status``
-    "completed", "diverged" (|theta| passed ``theta_limit``, the record ends there) or
-    "failed" (the integration could not continue; the record ends there), with
-    ``reason``; ``speed`` m/s, ``x0``, ``duration`` s (requested),
+    ``switch_times`` (s) where theta crossed a breakpoint; ``method``; ``status`` a
+    :class:`SimulationStatus`, with ``reason``; ``speed`` m/s, ``x0``, ``duration`` s (requested),
     ``breakpoints`` (rad) of the hinge law and ``theta_scale`` (rad, the free-play
     delta or, for a linear hinge, |theta0|) used to normalize plots.
     """
@@ -45,7 +52,7 @@ class SimulationResult:
     theta_dot: np.ndarray
     switch_times: np.ndarray
     method: str
-    status: str
+    status: SimulationStatus
     reason: str
     speed: float
     x0: np.ndarray
@@ -53,6 +60,9 @@ class SimulationResult:
     breakpoints: np.ndarray
     theta_scale: float
     theta_limit: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", SimulationStatus(self.status))
 
     @property
     def t_end(self) -> float:
@@ -133,14 +143,14 @@ def simulate(model, speed: float, hinge, x0, duration: float, method: str = "exa
         th = r.x @ system.C
         xdot = r.x @ model.A0(speed).T + np.outer(hinge(th), model.B)
         thd = xdot @ system.C
-    status, reason = "completed", ""
-    if r.status == "theta_limit":
-        status = "diverged"
+    status, reason = SimulationStatus.COMPLETED, ""
+    if r.status is FlowStatus.THETA_LIMIT:
+        status = SimulationStatus.DIVERGED
         reason = (f"|theta| exceeded {limit:.4g} rad ({limit / scale:.4g} x scale) "
                   f"at t = {r.t_end:.4g} s")
-    elif r.status != "completed":
-        status = "failed"
-        reason = f"{r.status[len('failed: '):] if r.status.startswith('failed: ') else r.status}; the record ends at t = {r.t_end:.4g} s"
+    elif r.status is not FlowStatus.COMPLETED:
+        status = SimulationStatus.FAILED
+        reason = f"{r.reason}; the record ends at t = {r.t_end:.4g} s"
     x = r.x if keep_states else None
     return SimulationResult(t=r.t, x=x, theta=th, theta_dot=thd, switch_times=r.switch_times,
                             method=method, status=status, reason=reason, speed=float(speed),

@@ -128,7 +128,7 @@ def run_simulate(ctx) -> list:
                  "frequencies_hz": list(res.frequencies_hz),
                  "fundamental_hz": res.fundamental_hz, "period": res.period,
                  "period_multiple": res.period_multiple, "reason": res.reason,
-                 "status": sim.status if sim.status == "completed" else f"{sim.status}: {sim.reason}",
+                 "status": sim.status.value if not sim.reason else f"{sim.status.value}: {sim.reason}",
                  "duration": spec.duration, "method": sim.method,
                  "n_switches": int(sim.switch_times.size),
                  "analysis_window": list(res.window)}

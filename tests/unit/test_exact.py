@@ -10,6 +10,7 @@ from lco_continuation.model import AeroelasticModel, piecewise_system
 from lco_continuation.model.piecewise import PiecewiseAffineSystem
 from lco_continuation.nonlinear import freeplay_bilinear
 from lco_continuation.simulate import ExactFlow, initial_region, integrate_events
+from lco_continuation.simulate.exact import FlowStatus
 
 
 def section_like_model():
@@ -191,9 +192,9 @@ def test_theta_outputs():
 
 def test_failure_is_reported_not_raised():
     """A run that cannot continue (here: more switches than allowed) ends with a
-    'failed: <reason>' status at the time reached, the states up to there kept."""
+    FAILED status and its reason at the time reached, the states up to there kept."""
     model, sys_ = _lco_system()
     t = np.linspace(0.0, 1.0, 101)
     r = ExactFlow(sys_).propagate(model.flap_initial_state(2 * DELTA), 1.0, t_eval=t, max_switches=3)
-    assert r.status.startswith("failed: more than 3 switches")
+    assert r.status is FlowStatus.FAILED and r.reason.startswith("more than 3 switches")
     assert r.t_end < 1.0 and r.x.shape[0] == r.t.size < t.size
