@@ -3,11 +3,12 @@ GAFs, hinge-stiffness sweeps (lco_continuation.flutter.flutter_crossings is the 
 point of the describing-function LCO prediction)."""
 from .analysis import FlutterResult, flutter_analysis
 from .pk import PKResult, TabulatedGAF, pk_flutter
-from .rootlocus import (FlutterCrossing, RootLocus, flutter_crossings, in_vacuo_modes,
-                        root_locus, state_matrices)
+from .rootlocus import (FlutterCrossing, RootLocus, cached_crossings, flutter_crossings,
+                        in_vacuo_modes, root_locus, state_matrices)
 from .sweep import HingeSweep, extrapolation_windows, hinge_sweep, log_stiffnesses, unstable_windows
 
 __all__ = ["FlutterCrossing", "FlutterResult", "HingeSweep", "PKResult", "RootLocus",
-           "TabulatedGAF", "extrapolation_windows", "flutter_analysis", "flutter_crossings", "hinge_sweep",
+           "TabulatedGAF", "cached_crossings", "extrapolation_windows", "flutter_analysis",
+           "flutter_crossings", "hinge_sweep",
            "in_vacuo_modes", "log_stiffnesses", "pk_flutter", "root_locus",
            "state_matrices", "unstable_windows"]

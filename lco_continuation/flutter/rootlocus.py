@@ -375,6 +375,20 @@ def _crossings(model, tr, U, lam, V, labels, tol) -> List[FlutterCrossing]:
     return out
 
 
+def cached_crossings():
+    """:func:`flutter_crossings` with a cache by (stiffness, speeds, tol), for work that
+    asks for the same stiffnesses more than once (the describing function and Tang's
+    rule); the model is taken to be the same on every call."""
+    cache = {}
+
+    def crossings(model, K, speeds, tol):
+        key = (float(K), np.asarray(speeds, float).tobytes(), float(tol))
+        if key not in cache:
+            cache[key] = flutter_crossings(model, K, speeds, tol)
+        return cache[key]
+    return crossings
+
+
 def flutter_crossings(model, stiffness: float, speeds: Sequence[float],
                       tol: float = 1e-3) -> List[FlutterCrossing]:
     """Every crossing of the imaginary axis of the root locus of ``model`` at hinge

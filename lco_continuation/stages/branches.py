@@ -16,7 +16,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..flutter import extrapolation_windows
+from ..flutter import cached_crossings, extrapolation_windows
 from ..hb import DEFAULT_HARMONICS
 
 
@@ -29,20 +29,6 @@ def _invalid_speeds(flutter: Optional[dict]) -> tuple:
     """The speed windows where the model is not valid, from the flutter section."""
     fl = flutter or {}
     return extrapolation_windows(fl.get("unstable_windows_with_extrapolation"), fl.get("unstable_windows"))
-
-
-def _memo_crossings():
-    """flutter_crossings with a cache by (stiffness, speeds, tol): the describing
-    function and Tang's rule ask for the same stiffnesses."""
-    from ..flutter import flutter_crossings
-    cache = {}
-
-    def crossings(model, K, speeds, tol):
-        key = (float(K), np.asarray(speeds, float).tobytes(), float(tol))
-        if key not in cache:
-            cache[key] = flutter_crossings(model, K, speeds, tol)
-        return cache[key]
-    return crossings
 
 
 def _not_applicable(ctx, reason: str):
@@ -109,7 +95,7 @@ def run(ctx) -> list:
     model = ctx.model()
     hinge = case.hinge_law()
     speeds = case.flight.speeds.values()
-    crossings = _memo_crossings()
+    crossings = cached_crossings()
     ctx.note("describing function")
     df = describing_function_branches(model, hinge, speeds, amplitude_max=cfg.amplitude_max,
                                       crossings=crossings)
