@@ -1,0 +1,447 @@
+"""Reading a NASTRAN bulk-data deck (with its includes) into plain arrays.
+
+pyNastran's reader (``BDF.read_bdf`` with cross-referencing) parses the cards; this
+module checks that every card is one this project reads (docs/nastran.md), refuses the
+others with their names, files and line numbers, and copies what the structure and the
+aerodynamics need into immutable :class:`BulkData`: coordinates in the basic system,
+each grid's displacement frame, the element and property values, the constraints, the
+aerodynamic panels, splines and control surface, the flight data.
+
+Every problem is a :class:`DeckError` (bad input: ``lco`` exits with status 2) whose
+message names the card and its id.
+"""
+from __future__ import annotations
+
+import io
+import logging
+from contextlib import redirect_stdout
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, Optional, Tuple
+
+import numpy as np
+
+#: cards assembled into the structure or the aerodynamic model
+STRUCTURE_CARDS = frozenset({
+    "GRID", "CORD2R", "SPOINT", "CQUAD4", "CTRIA3", "PSHELL", "MAT1", "CBAR", "PBAR",
+    "CBEAM", "PBEAM", "CONM2", "CMASS2", "CELAS1", "CELAS2", "PELAS", "CBUSH", "PBUSH",
+    "RBE2", "MPC", "SPC1"})
+AERO_CARDS = frozenset({
+    "AERO", "AEROS", "CAERO1", "PAERO1", "AEFACT", "AESURF", "AELIST", "SET1", "SPLINE1",
+    "SPLINE4"})
+#: cards read for the flight data or without effect on the model (solution control)
+CONTROL_CARDS = frozenset({
+    "PARAM", "MKAERO1", "FLFACT", "FLUTTER", "EIGRL", "EIGR", "ENDDATA", "AESTAT",
+    "TRIM"})
+SUPPORTED = STRUCTURE_CARDS | AERO_CARDS | CONTROL_CARDS
+
+
+class DeckError(ValueError):
+    """Bad bulk data: the message names the card (and its id, file and line)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Caero:
+    """One CAERO1 panel: ``eid`` its id (box ids eid, eid + 1, ... chordwise first),
+    ``corners`` (nbox, 4, 3) basic coordinates in the project's box order (inboard LE,
+    inboard TE, outboard TE, outboard LE), ``n_chord``, ``n_span`` the divisions."""
+    eid: int
+    corners: np.ndarray
+    n_chord: int
+    n_span: int
+
+
+@dataclass(frozen=True, eq=False)
+class Spline:
+    """SPLINE1 or SPLINE4 (infinite-plate spline): ``eid``, ``card``, ``boxes`` the box
+    ids it moves, ``grids`` the SET1 grid ids, ``dz`` the smoothing (attachment
+    flexibility) DZ."""
+    eid: int
+    card: str
+    boxes: Tuple[int, ...]
+    grids: Tuple[int, ...]
+    dz: float
+
+
+@dataclass(frozen=True, eq=False)
+class BulkData:
+    """What the model needs from a deck, in the deck's units (mass already multiplied by
+    PARAM,WTMASS). Arrays are read-only; element tables are dicts of arrays keyed by
+    field (see :func:`read_deck` for each)."""
+
+    path: str
+    grid_ids: np.ndarray          # (ng,)
+    xyz: np.ndarray               # (ng, 3) basic
+    frames: np.ndarray            # (ng, 3, 3) columns: the grid's CD axes in basic
+    permanent_spc: Dict[int, str]  # grid id -> PS components
+    spoints: np.ndarray           # (ns,) scalar point ids
+    shells: dict                  # eid, nodes (ne, 4) (-1 for a CTRIA3's 4th), t, E, nu, rho, nsm
+    bars: dict                    # eid, nodes (nb, 2), v (nb, 3), A, I1, I2, J, E, G, rho, nsm
+    conm2: dict                   # eid, node, mass, offset (n, 3), inertia (n, 3, 3)
+    springs: dict                 # eid, card, k, dofs (n, 2, 2) (grid, component; 0, 0 = ground)
+    masses: dict                  # eid, m, dofs (n, 2, 2)
+    bushes: dict                  # eid, nodes (n, 2) (-1 = ground), k (n, 6)
+    rbe2: Tuple[Tuple[int, int, str, Tuple[int, ...]], ...]  # (eid, independent grid, cm, dependent grids)
+    mpc: Tuple[Tuple[int, Tuple[Tuple[int, int, float], ...]], ...]  # (set, ((grid, comp, A), ...))
+    spc1: Tuple[Tuple[str, Tuple[int, ...]], ...]  # (components, grids)
+    # aerodynamics
+    refc: Optional[float]
+    symxz: int
+    caeros: Tuple[Caero, ...]
+    control_surface: Optional[Tuple[str, Tuple[int, ...]]]  # (label, box ids)
+    splines: Tuple[Spline, ...]
+    # flight data of the deck (may be absent)
+    mach_k: Tuple[Tuple[float, ...], Tuple[float, ...]]
+    flfact: Dict[int, Tuple[float, ...]]
+    flutter: Optional[dict]
+    wtmass: float
+
+    def grid_index(self) -> Dict[int, int]:
+        return {int(g): i for i, g in enumerate(self.grid_ids)}
+
+
+def _freeze(d):
+    for v in d.values():
+        if isinstance(v, np.ndarray):
+            v.setflags(write=False)
+    return d
+
+
+def _card_locations(path: Path):
+    """[(card name, file, line)] of every bulk-data card, from pyNastran's deck reader
+    (includes followed)."""
+    from pyNastran.bdf.bdf import BDF
+    from pyNastran.bdf.bdf_interface.pybdf import BDFInputPy
+    model = BDF(debug=None)
+    obj = BDFInputPy(True, False, "latin1", nastran_format="msc",
+                     consider_superelements=False, log=model.log, debug=None)
+    out = obj.get_lines(str(path), punch=False, make_ilines=True)
+    cards, _, _ = model.get_bdf_cards(out[3], out[4])
+    files = list(obj.active_filenames)
+    return [(c[0], files[int(c[3][0])] if int(c[3][0]) < len(files) else str(path),
+             int(c[3][1]) + 1) for c in cards]
+
+
+def _refuse_unsupported(path: Path):
+    locations = _card_locations(path)
+    bad = [loc for loc in locations if loc[0] not in SUPPORTED]
+    if bad:
+        shown = "; ".join(f"{n} ({Path(f).name}, line {ln})" for n, f, ln in bad[:10])
+        more = f" and {len(bad) - 10} more" if len(bad) > 10 else ""
+        raise DeckError(f"{path}: unsupported card(s): {shown}{more} (the cards read are "
+                        "listed in docs/nastran.md)")
+
+
+def _parse(path: Path):
+    from pyNastran.bdf.bdf import BDF
+    logging.getLogger("pyNastran").setLevel(logging.ERROR)
+    model = BDF(debug=None)
+    try:
+        with redirect_stdout(io.StringIO()):
+            model.read_bdf(str(path), xref=True)
+    except (KeyError, SyntaxError, ValueError, RuntimeError, AssertionError,
+            IndexError, TypeError) as e:
+        text = str(e.args[0]) if e.args else str(e)
+        raise DeckError(f"{path}: {text.strip().splitlines()[0] if text.strip() else type(e).__name__}"
+                        + _card_excerpt(text)) from None
+    return model
+
+
+def _card_excerpt(text: str) -> str:
+    for line in text.splitlines():
+        if line.startswith("card="):
+            return f" ({line[:120]})"
+    return ""
+
+
+def read_deck(path) -> BulkData:
+    """Read the bulk data of ``path`` (its INCLUDEs followed); raise :class:`DeckError`."""
+    p = Path(path)
+    if not p.is_file():
+        raise DeckError(f"{p}: NASTRAN deck not found")
+    _refuse_unsupported(p)
+    m = _parse(p)
+    wtmass = 1.0
+    if "WTMASS" in m.params:
+        wtmass = float(m.params["WTMASS"].values[0])
+
+    # grids ------------------------------------------------------------------------
+    gids = np.array(sorted(m.nodes), int)
+    if gids.size == 0:
+        raise DeckError(f"{p}: the deck has no GRID")
+    xyz = np.array([m.nodes[g].get_position() for g in gids], float)
+    frames = np.empty((gids.size, 3, 3))
+    ps = {}
+    for i, g in enumerate(gids):
+        n = m.nodes[g]
+        cd = n.cd_ref if hasattr(n, "cd_ref") else m.coords[n.Cd()]
+        if cd.type not in ("CORD2R", "CORD1R") and n.Cd() != 0:
+            raise DeckError(f"GRID {g}: displacement system CD {n.Cd()} is {cd.type}; only "
+                            "rectangular systems (CORD2R) are read")
+        frames[i] = np.asarray(cd.beta(), float).T
+        if n.ps:
+            ps[int(g)] = str(n.ps)
+    for cid, c in m.coords.items():
+        if cid != 0 and c.type != "CORD2R":
+            raise DeckError(f"{c.type} {cid}: only CORD2R coordinate systems are read")
+    gset = set(int(g) for g in gids)
+    spoints = np.array(sorted(int(s) for s in m.spoints), int)
+
+    def check_grid(card, eid, g):
+        if g not in gset:
+            raise DeckError(f"{card} {eid}: GRID {g} is referenced but not defined")
+
+    # shells -----------------------------------------------------------------------
+    sh = dict(eid=[], nodes=[], t=[], E=[], nu=[], rho=[], nsm=[])
+    bars = dict(eid=[], nodes=[], v=[], A=[], I1=[], I2=[], J=[], E=[], G=[], rho=[], nsm=[])
+    springs = dict(eid=[], card=[], k=[], dofs=[])
+    masses = dict(eid=[], m=[], dofs=[])
+    bushes = dict(eid=[], nodes=[], k=[])
+    for eid in sorted(m.elements):
+        e = m.elements[eid]
+        if e.type in ("CQUAD4", "CTRIA3"):
+            prop = e.pid_ref
+            if prop.type != "PSHELL":
+                raise DeckError(f"{e.type} {eid}: property {e.pid} is {prop.type}; PSHELL is read")
+            mat = prop.mid1_ref if prop.mid1_ref is not None else prop.mid2_ref
+            if mat is None or mat.type != "MAT1":
+                raise DeckError(f"PSHELL {prop.pid}: needs a MAT1 (MID1 or MID2)")
+            for mref, name in ((prop.mid1_ref, "MID1"), (prop.mid2_ref, "MID2")):
+                if mref is not None and mref.mid != mat.mid:
+                    raise DeckError(f"PSHELL {prop.pid}: {name} differs from the other "
+                                    "material; one isotropic MAT1 per shell is read")
+            if abs(float(prop.twelveIt3) - 1.0) > 1e-12 or prop.z1 not in (None, -0.5 * prop.t) \
+                    and abs(float(prop.z1) + 0.5 * float(prop.t)) > 1e-12:
+                raise DeckError(f"PSHELL {prop.pid}: 12I/T**3 other than 1 is not read")
+            if getattr(e, "zoffset", 0.0) not in (0.0, None):
+                raise DeckError(f"{e.type} {eid}: ZOFFS is not read")
+            nodes = list(e.node_ids)
+            for g in nodes:
+                check_grid(e.type, eid, g)
+            sh["eid"].append(eid)
+            sh["nodes"].append(nodes + [-1] * (4 - len(nodes)))
+            sh["t"].append(float(prop.t))
+            sh["E"].append(float(mat.e)); sh["nu"].append(float(mat.nu))
+            sh["rho"].append(float(mat.rho) * wtmass); sh["nsm"].append(float(prop.nsm) * wtmass)
+        elif e.type in ("CBAR", "CBEAM"):
+            prop = e.pid_ref
+            if e.type == "CBAR":
+                if prop.type != "PBAR":
+                    raise DeckError(f"CBAR {eid}: property {e.pid} is {prop.type}; PBAR is read")
+                A, I1, I2, J, nsm = prop.A, prop.i1, prop.i2, prop.j, prop.nsm
+                if abs(float(prop.i12 or 0.0)) > 0:
+                    raise DeckError(f"PBAR {prop.pid}: I12 is not read")
+            else:
+                if prop.type != "PBEAM":
+                    raise DeckError(f"CBEAM {eid}: property {e.pid} is {prop.type}; PBEAM is read")
+                if len(prop.A) > 1 and (np.ptp(prop.A) > 0 or np.ptp(prop.i1) > 0
+                                        or np.ptp(prop.i2) > 0 or np.ptp(prop.j) > 0):
+                    raise DeckError(f"PBEAM {prop.pid}: tapered beams are not read")
+                A, I1, I2, J, nsm = prop.A[0], prop.i1[0], prop.i2[0], prop.j[0], prop.nsm[0]
+            mat = prop.mid_ref
+            if mat.type != "MAT1":
+                raise DeckError(f"{prop.type} {prop.pid}: material {prop.mid} is {mat.type}; MAT1 is read")
+            wa, wb = np.asarray(e.wa, float), np.asarray(e.wb, float)
+            if np.any(wa != 0) or np.any(wb != 0):
+                raise DeckError(f"{e.type} {eid}: offsets WA/WB are not read")
+            if e.pa or e.pb:
+                raise DeckError(f"{e.type} {eid}: pin flags PA/PB are not read")
+            ga, gb = e.node_ids[:2]
+            check_grid(e.type, eid, ga); check_grid(e.type, eid, gb)
+            if e.g0 is not None:
+                check_grid(e.type, eid, e.g0)
+                v = m.nodes[e.g0].get_position() - m.nodes[ga].get_position()
+            else:
+                xa = np.asarray(e.x, float)
+                cd = m.nodes[ga].cd_ref
+                v = np.asarray(cd.beta(), float).T @ xa
+            bars["eid"].append(eid); bars["nodes"].append([ga, gb]); bars["v"].append(v)
+            for key, val in (("A", A), ("I1", I1), ("I2", I2), ("J", J)):
+                bars[key].append(float(val))
+            bars["E"].append(float(mat.e)); bars["G"].append(float(mat.g))
+            bars["rho"].append(float(mat.rho) * wtmass); bars["nsm"].append(float(nsm) * wtmass)
+        elif e.type in ("CELAS1", "CELAS2"):
+            k = float(e.pid_ref.k) if e.type == "CELAS1" else float(e.k)
+            if e.type == "CELAS2" and (e.ge or 0.0) != 0.0:
+                raise DeckError(f"CELAS2 {eid}: damping GE is not read")
+            dofs = []
+            for g, c in ((e.nodes[0], e.c1), (e.nodes[1], e.c2)):
+                g = 0 if g is None else int(g)
+                if g:
+                    if g not in gset and g not in set(spoints.tolist()):
+                        raise DeckError(f"{e.type} {eid}: GRID {g} is referenced but not defined")
+                dofs.append([g, int(c or 0)])
+            springs["eid"].append(eid); springs["card"].append(e.type)
+            springs["k"].append(k); springs["dofs"].append(dofs)
+        elif e.type == "CBUSH":
+            prop = e.pid_ref
+            if e.cid not in (0,):
+                raise DeckError(f"CBUSH {eid}: give CID 0 (stiffness in the basic system); "
+                                "element systems from GA-GB are not read")
+            ga, gb = e.ga, e.gb
+            check_grid("CBUSH", eid, ga)
+            if gb is not None:
+                check_grid("CBUSH", eid, gb)
+            vals = list(prop.Ki) + [0.0] * (6 - len(prop.Ki))
+            kk = np.array([float(v or 0.0) for v in vals[:6]])
+            bushes["eid"].append(eid); bushes["nodes"].append([ga, -1 if gb is None else gb])
+            bushes["k"].append(kk)
+        else:
+            raise DeckError(f"{e.type} {eid}: element not read (docs/nastran.md)")
+    conm2 = dict(eid=[], node=[], mass=[], offset=[], inertia=[])
+    for eid in sorted(m.masses):
+        e = m.masses[eid]
+        if e.type == "CONM2":
+            check_grid("CONM2", eid, e.nid)
+            if e.Cid() not in (0, -1):
+                raise DeckError(f"CONM2 {eid}: CID {e.Cid()} not read (give 0 or -1)")
+            I11, I21, I22, I31, I32, I33 = [float(x) for x in e.I]
+            Ic = np.array([[I11, -I21, -I31], [-I21, I22, -I32], [-I31, -I32, I33]])
+            X = np.asarray(e.X, float)
+            if e.Cid() == -1:
+                X = X - m.nodes[e.nid].get_position()
+            conm2["eid"].append(eid); conm2["node"].append(e.nid)
+            conm2["mass"].append(float(e.mass) * wtmass); conm2["offset"].append(X)
+            conm2["inertia"].append(Ic * wtmass)
+        elif e.type == "CMASS2":
+            dofs = []
+            for g, c in ((e.nodes[0], e.c1), (e.nodes[1], e.c2)):
+                g = 0 if g is None else int(g)
+                if g:
+                    check_grid("CMASS2", eid, g)
+                dofs.append([g, int(c or 0)])
+            masses["eid"].append(eid); masses["m"].append(float(e.mass) * wtmass)
+            masses["dofs"].append(dofs)
+        else:
+            raise DeckError(f"{e.type} {eid}: mass element not read (docs/nastran.md)")
+
+    rbe2 = []
+    for eid in sorted(m.rigid_elements):
+        r = m.rigid_elements[eid]
+        if r.type != "RBE2":
+            raise DeckError(f"{r.type} {eid}: rigid element not read")
+        check_grid("RBE2", eid, r.gn)
+        for g in r.Gmi:
+            check_grid("RBE2", eid, g)
+        rbe2.append((int(eid), int(r.gn), str(r.cm), tuple(int(g) for g in r.Gmi)))
+    mpc = []
+    for sid in sorted(m.mpcs):
+        for c in m.mpcs[sid]:
+            terms = []
+            for g, comp, a in zip(c.nodes, c.components, c.coefficients):
+                comp = int(comp or 0)
+                terms.append((int(g), comp, float(a)))
+            mpc.append((int(sid), tuple(terms)))
+    spc1 = []
+    for sid in sorted(m.spcs):
+        for c in m.spcs[sid]:
+            if c.type != "SPC1":
+                raise DeckError(f"{c.type} {sid}: constraint card not read (SPC1 is)")
+            for g in c.node_ids:
+                check_grid("SPC1", sid, g)
+            spc1.append((str(c.components), tuple(int(g) for g in c.node_ids)))
+
+    # aerodynamics -------------------------------------------------------------------
+    refc, symxz = None, 0
+    if m.aeros is not None:
+        refc, symxz = float(m.aeros.cref), int(m.aeros.sym_xz or 0)
+    elif m.aero is not None:
+        refc, symxz = float(m.aero.cref), int(m.aero.sym_xz or 0)
+    caeros = []
+    box_owner = {}
+    for eid in sorted(m.caeros):
+        c = m.caeros[eid]
+        if c.type != "CAERO1":
+            raise DeckError(f"{c.type} {eid}: aerodynamic panel not read (CAERO1 is)")
+        if c.Cp() != 0:
+            raise DeckError(f"CAERO1 {eid}: CP {c.Cp()} not read (give 0)")
+        pts, elems = c.panel_points_elements()
+        corners = np.asarray(pts, float)[np.asarray(elems)[:, [0, 3, 2, 1]]]
+        ns, nc = _divisions(c)
+        cae = Caero(eid=int(eid), corners=corners, n_chord=nc, n_span=ns)
+        cae.corners.setflags(write=False)
+        caeros.append(cae)
+        for b in range(corners.shape[0]):
+            box_owner[int(eid) + b] = (len(caeros) - 1, b)
+    control = None
+    if m.aesurf:
+        if len(m.aesurf) > 1:
+            raise DeckError(f"AESURF {sorted(m.aesurf)[1]}: one control surface is read "
+                            f"(the deck has {len(m.aesurf)})")
+        aid, s = next(iter(m.aesurf.items()))
+        if s.aelist_id2 is not None:
+            raise DeckError(f"AESURF {aid}: ALID2 (a second box list) is not read")
+        boxes = tuple(int(b) for b in s.aelist_id1_ref.elements)
+        missing = [b for b in boxes if b not in box_owner]
+        if not boxes or missing:
+            raise DeckError(f"AESURF {aid} ({s.label}): AELIST {s.aelist_id1} names no aerodynamic "
+                            f"box of a CAERO1" + (f" (box {missing[0]} does not exist)" if missing else ""))
+        control = (str(s.label), boxes)
+    splines = []
+    for sid in sorted(m.splines):
+        s = m.splines[sid]
+        if s.type == "SPLINE1":
+            if s.method not in ("IPS", None):
+                raise DeckError(f"SPLINE1 {sid}: METH {s.method} not read (IPS is)")
+            boxes = tuple(range(int(s.box1), int(s.box2) + 1))
+            dz = float(s.dz or 0.0)
+        elif s.type == "SPLINE4":
+            if s.method not in ("IPS", None):
+                raise DeckError(f"SPLINE4 {sid}: METH {s.method} not read (IPS is)")
+            boxes = tuple(int(b) for b in s.aelist_ref.elements)
+            dz = float(s.dz or 0.0)
+        else:
+            raise DeckError(f"{s.type} {sid}: spline not read (SPLINE1, SPLINE4 are)")
+        bad = [b for b in boxes if b not in box_owner]
+        if bad:
+            raise DeckError(f"{s.type} {sid}: box {bad[0]} is not a box of any CAERO1")
+        grids = tuple(int(g) for g in s.setg_ref.ids)
+        for g in grids:
+            check_grid(f"SET1 {s.setg} of {s.type}", sid, g)
+        splines.append(Spline(eid=int(sid), card=s.type, boxes=boxes, grids=grids, dz=dz))
+
+    machs, ks = [], []
+    for mk in m.mkaeros:
+        machs.extend(float(x) for x in mk.machs)
+        ks.extend(float(x) for x in mk.reduced_freqs)
+    flfact = {int(i): tuple(float(x) for x in f.factors) for i, f in m.flfacts.items()}
+    flutter = None
+    if m.flutters:
+        fid, f = next(iter(sorted(m.flutters.items())))
+        flutter = dict(sid=int(fid), method=str(f.method), density=int(f.density),
+                       mach=int(f.mach), velocity=int(f.reduced_freq_velocity))
+
+    return BulkData(
+        path=str(p), grid_ids=_ro(gids), xyz=_ro(xyz), frames=_ro(frames), permanent_spc=ps,
+        spoints=_ro(spoints), shells=_freeze(_arrays(sh, nodes=int)),
+        bars=_freeze(_arrays(bars, nodes=int)), conm2=_freeze(_arrays(conm2, node=int)),
+        springs=_freeze(_arrays(springs, dofs=int)), masses=_freeze(_arrays(masses, dofs=int)),
+        bushes=_freeze(_arrays(bushes, nodes=int)), rbe2=tuple(rbe2), mpc=tuple(mpc),
+        spc1=tuple(spc1), refc=refc, symxz=symxz, caeros=tuple(caeros), control_surface=control,
+        splines=tuple(splines), mach_k=(tuple(sorted(set(machs))), tuple(sorted(set(ks)))),
+        flfact=flfact, flutter=flutter, wtmass=wtmass)
+
+
+def _divisions(c) -> Tuple[int, int]:
+    """(spanwise, chordwise) box counts of a cross-referenced CAERO1."""
+    ns = len(c.lspan_ref.fractions) - 1 if c.lspan else int(c.nspan)
+    nc = len(c.lchord_ref.fractions) - 1 if c.lchord else int(c.nchord)
+    return ns, nc
+
+
+def _ro(a):
+    a = np.asarray(a)
+    a.setflags(write=False)
+    return a
+
+
+def _arrays(d, **ints):
+    out = {}
+    for k, v in d.items():
+        if k == "card":
+            out[k] = tuple(v)
+        elif k in ints or k == "eid":
+            out[k] = np.asarray(v, int)
+        else:
+            out[k] = np.asarray(v, float)
+    return out
