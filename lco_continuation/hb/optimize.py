@@ -1,4 +1,4 @@
-"""The lowest LCO speed by optimisation (issue 5): minimize the speed U over the
+"""The lowest LCO speed by optimisation: minimize the speed U over the
 harmonic-balance solutions,
 
     min U   subject to   R(q, omega, U) = 0,   theta_peak >= delta,   theta1 <= amplitude_max delta,
@@ -9,9 +9,9 @@ exact Jacobian, given to CasADi as a :class:`casadi.Callback` (the exact moment
 coefficients depend on the switching phases, which are not CasADi expressions), with
 theta_peak and its gradient (the basis at the peak's phase). The lower bound is on
 theta_peak, the condition for the orbit to reach the gap edges: a bound theta1 >= delta
-(session 1) cut the branches where higher harmonics carry theta over the edges with
+would cut the branches where higher harmonics carry theta over the edges with
 theta1 < delta (the reference wing's LCO 1: theta1 = delta at 103 m/s with theta_peak
-1.03 delta), and from seeds below it IPOPT wandered off. The Hessian of the Lagrangian
+1.03 delta), and from seeds below it IPOPT wanders off. The Hessian of the Lagrangian
 is limited-memory BFGS, and where that does not succeed CasADi's finite differences of
 the analytic Jacobian. IPOPT is a local method: seeded far from the fold (e.g. at a
 coarse describing-function point) it may step across the fold into the region without
@@ -257,24 +257,3 @@ def lowest_lco_speed_on_branch(model, hinge, branch, speed_range=(0.0, np.inf),
     U = float(cb.monitor["speed"][k])
     return lowest_lco_speed(model, hinge, (branch.theta1[j], w, U), H, speed_range, amplitude_max,
                             coefficients=q)
-
-
-def lowest_lco_speeds(model, hinge, df, harmonics: int = 9, speed_range=(0.0, np.inf),
-                      amplitude_max: float = 20.0, seeds: int = 5):
-    """:func:`lowest_lco_speed` for every describing-function family of ``df``
-    (nonlinear/describing.py), seeded at the family's point of least speed or, where
-    that point is not close enough to a harmonic-balance solution, at up to ``seeds``
-    of the next slowest points. Returns ``[(family id, result)]``."""
-    out = []
-    for fam in df.families:
-        order = np.argsort(fam.speed)[:seeds]
-        res = None
-        for j in order:
-            r = lowest_lco_speed(model, hinge, (fam.amplitude[j], fam.omega[j], fam.speed[j]),
-                                 harmonics, speed_range, amplitude_max)
-            if r.success:
-                res = r
-                break
-            res = res or r
-        out.append((fam.id, res))
-    return out

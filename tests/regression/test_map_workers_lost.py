@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from lco_continuation.simulate.maps import NO_WORKER_TIMEOUT
+from lco_continuation.stages.map_rows import NO_WORKER_TIMEOUT
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", OMP_NUM_THREADS="1")
@@ -21,7 +21,7 @@ N_ROWS = 19
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.load import _CaseLoader
+    from lco_continuation.cases.yaml_reader import _CaseLoader
     data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(),
                      Loader=_CaseLoader)
     data.update(name="workers_lost", simulate=[],

@@ -1,4 +1,4 @@
-"""Interrupted and repeated runs (issue 7, acceptance 3): a run killed during the map and
+"""Interrupted and repeated runs: a run killed during the map and
 rerun completes, reuses the finished stages and map rows, and gives results.json
 identical to an uninterrupted run; two runs of one case give identical results.json.
 Typical-section case (fast); the map is made long enough to be killed inside it."""
@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.load import _CaseLoader
+    from lco_continuation.cases.yaml_reader import _CaseLoader
     data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(), Loader=_CaseLoader)
     data["name"] = "interrupt_rerun"
     data["simulate"] = data["simulate"][:1]

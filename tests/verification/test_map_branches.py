@@ -1,4 +1,4 @@
-"""Issue 6, acceptance 5, on Conner's typical section (cases/conner1997_typical_section.yaml):
+"""Response map against branches on Conner's typical section (cases/conner1997_typical_section.yaml):
 every LCO of the response map (exact time integration, 10 s per response) lies on a
 harmonic-balance branch of the branches stage (exact periodic orbits by shooting) within
 1 % in theta_peak and in frequency, on a stable part of it; the two come from
@@ -7,6 +7,7 @@ periodic solutions)."""
 import pytest
 
 from lco_continuation.simulate.classify import Response, match_branch
+from lco_continuation.stages.simulate import branch_curves
 
 
 @pytest.fixture(scope="module")
@@ -16,7 +17,8 @@ def results(section_run):
 
 
 def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False):
-    hb = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    hb_json = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    hb = branch_curves(hb_json)
     m = res["map"]
     n_lco = 0
     for i, U in enumerate(m["speeds"]):
@@ -32,7 +34,7 @@ def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False):
             if match is None:
                 # where the branch has no exact orbit near U its theta_peak is the
                 # balance's, off the exact one by up to the branch's hb_theta_peak_error
-                hb_err = max((b.get("hb_theta_peak_error") or 0.0) for b in hb)
+                hb_err = max((b.get("hb_theta_peak_error") or 0.0) for b in hb_json)
                 match = match_branch(r, U, hb, tolerance=0.01 + hb_err)
             assert match is not None, f"LCO at {U} m/s, {f:.4g} Hz, {a / case.freeplay_rad:.4g} delta"
             assert match["stable"] is not False
@@ -81,7 +83,7 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
 
 
 def test_reference_wing_branches_stage(wing_run):
-    """Issue 5 acceptance 3 as the branches stage runs it (H by convergence, the case's
+    """Harmonic convergence as the branches stage runs it (H by convergence, the case's
     default): every harmonic-balance branch of the reference wing has its balance's
     theta_peak within 1 % of the exact orbits' (hb_theta_peak_error), with the H tried
     recorded. Branches end where they enter a speed window where the linear model is
@@ -103,7 +105,7 @@ def test_reference_wing_branches_stage(wing_run):
     for b in hb:
         for p in b["points"]:
             assert not any(lo <= p["speed"] <= hi for lo, hi in artefact), (b["family"], p["speed"])
-    # issue 5 acceptance 1 on the stage's own output: the points flagged exact_orbit are
+    # periodicity on the stage's own output: the points flagged exact_orbit are
     # periodic orbits of the exported model.npz (DOP853 rtol 1e-10, events at the
     # switches: back to state0 within 1e-6 after one period); stability is reported
     # exactly where they are; nearly every point has one

@@ -10,7 +10,8 @@ from scipy.optimize import brentq, fsolve
 from lco_continuation.cases import load_case
 
 from lco_continuation.section import (SectionAerodynamics, section_gaf, section_structure,
-                                      theodorsen_function, typical_section_model)
+                                      theodorsen_function)
+from lco_continuation.api import typical_section_model
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "conner1997_typical_section.yaml"
 B = 0.127
@@ -133,7 +134,7 @@ def test_flutter_exact_theodorsen(case):
 
 def test_state_space_flutter_matches_exact(case, model):
     """The RFA state-space model (AeroelasticModel) flutters where the exact
-    frequency-domain equations do: within 1 % in speed and frequency (issue 4), and
+    frequency-domain equations do: within 1 % in speed and frequency, and
     within 3 % of the paper."""
     K = case.hinge.stiffness
     Ue, fe = _flutter_determinant(case)
