@@ -38,7 +38,7 @@ NEEDS: Dict[str, Tuple[str, ...]] = {
 
 #: case keys each stage reads (besides what its needed stages read)
 READS: Dict[str, Tuple[str, ...]] = {
-    "modes": ("model", "structure", "typical_section", "hinge"),
+    "modes": ("model", "structure", "nastran", "typical_section", "hinge"),
     "aero": ("aero", "flight.mach", "flight.density"),
     "rfa": ("rfa",),
     "flutter": ("flutter", "flight", "hinge"),
@@ -55,7 +55,9 @@ SECTION = {"simulate": "simulations"}
 IMPLEMENTATION = {
     ("wing", "modes"): "lco_continuation.stages.modes_wing:run",
     ("typical_section", "modes"): "lco_continuation.stages.section:run_modes",
+    ("nastran", "modes"): "lco_continuation.stages.modes_nastran:run",
     ("wing", "aero"): "lco_continuation.stages.aero_wing:run",
+    ("nastran", "aero"): "lco_continuation.stages.aero_nastran:run",
     ("typical_section", "aero"): "lco_continuation.stages.section:run_aero",
     ("*", "rfa"): "lco_continuation.stages.rfa:run",
     ("*", "flutter"): "lco_continuation.stages.flutter:run",
@@ -155,6 +157,9 @@ def stage_hash(case: CaseSpec, stage: str, _memo=None) -> str:
     payload = {"version": __version__, "code": code_fingerprint(), "stage": stage,
                "reads": _subset(case, READS[stage]),
                "needs": [stage_hash(case, d, memo) for d in NEEDS[stage]]}
+    if stage == "modes" and case.model == "nastran":
+        from .nastran import deck_digest, load_deck
+        payload["deck"] = deck_digest(load_deck(case.nastran.deck))   # the deck's bytes
     h = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
     memo[stage] = h
     return h

@@ -25,9 +25,20 @@ class Estimate:
     what: str
 
 
+def _deck_size(case):
+    """(g-set DOFs, aerodynamic boxes) of a ``model: nastran`` case's deck (read once,
+    nastran.load_deck)."""
+    from ..nastran import load_deck
+    bulk = load_deck(case.nastran.deck)
+    boxes = sum(c.corners.shape[0] for c in bulk.caeros)
+    return 6.0 * bulk.grid_ids.size + bulk.spoints.size, float(boxes)
+
+
 def _fe_dofs(case) -> float:
     """Plate DOFs (w, theta_x, theta_y per node) of the structured mesh, with the hinge
-    line's duplicated nodes."""
+    line's duplicated nodes; a deck's g-set DOFs (six per GRID, one per SPOINT)."""
+    if case.nastran is not None:
+        return _deck_size(case)[0]
     if case.structure is None:
         return 3.0
     m = case.structure.mesh
@@ -36,6 +47,8 @@ def _fe_dofs(case) -> float:
 
 def _aero_boxes(case) -> float:
     a = case.aero
+    if case.nastran is not None:
+        return _deck_size(case)[1]
     if case.structure is None or a.method == "theodorsen":
         return 0.0
     chordwise = a.chordwise_boxes
@@ -46,7 +59,8 @@ def _aero_boxes(case) -> float:
 
 def _n_states(case) -> int:
     """States of the aeroelastic model: xi', xi and the aerodynamic lags."""
-    n = case.structure.n_modes if case.structure is not None else 3
+    n = case.structure.n_modes if case.structure is not None else \
+        case.nastran.n_modes if case.nastran is not None else 3
     lags = case.rfa.n_lags * (n if case.rfa.method == "roger" else 1)
     return 2 * n + lags
 
@@ -73,14 +87,18 @@ def _memory(case) -> Estimate:
     matrix), the AIC table (with the GAF's copies) or one stored time response (states,
     hinge angle and rate, with the plot's copies)."""
     fe = 0.0
-    if case.structure is not None:
+    if case.nastran is not None:
+        n = _fe_dofs(case)
+        fe = n * (24.0 * min(n, 3.0 * n ** 0.5) + 32.0 * case.nastran.n_modes)
+    elif case.structure is not None:
         m = case.structure.mesh
         band = 3.0 * (min(m.chordwise, m.spanwise) + 2)
         fe = _fe_dofs(case) * (24.0 * band + 32.0 * case.structure.n_modes)
     aic = 3 * 16.0 * _aero_boxes(case) ** 2 * len(case.aero.reduced_frequencies)
     sim = max([24.0 * (_n_states(case) + 4) * _samples(s.duration) for s in case.simulate],
               default=0.0)
-    parts = [(fe, "structure.mesh", "the FE factorization"),
+    parts = [(fe, "nastran.deck" if case.nastran is not None else "structure.mesh",
+              "the FE factorization"),
              (aic, "aero", "the AIC table"),
              (sim, "simulate", "a stored time response")]
     peak, keys, what = max(parts, key=lambda p: p[0])

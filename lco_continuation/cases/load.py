@@ -6,6 +6,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from .cost import check_cost
+from .deck import check_deck, resolve_deck
 from .errors import CaseError, cut, excerpt
 from .yaml_reader import read_yaml
 from .schema import CaseSpec
@@ -52,6 +53,13 @@ def parse_case(data, source: str = "<case>") -> CaseSpec:
         spec = CaseSpec.model_validate(data)
     except ValidationError as err:
         raise CaseError(f"{source}:\n{_message(err)}") from None
+    if spec.model == "nastran":
+        spec = resolve_deck(spec, source)
+        try:
+            check_deck(spec, source)
+        except CaseError as e:
+            text = str(e)
+            raise CaseError(text if text.startswith(f"{source}:") else f"{source}:\n{text}") from None
     check_cost(spec, source)
     return spec
 

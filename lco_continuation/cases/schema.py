@@ -9,16 +9,20 @@ from pydantic import Field, model_validator
 from ._base import Section
 from .analysis import RFA, Aero, Branches, Flight, Flutter, Hinge, ResponseMap, Simulation
 from .limits import Limits
+from .nastran import NastranModel
 from .structure import TypicalSection, WingStructure
 
 
 class CaseSpec(Section):
-    """A whole case. ``model`` selects the plate wing or the 3-DOF typical section."""
+    """A whole case. ``model`` selects the plate wing, a wing read from a NASTRAN deck or
+    the 3-DOF typical section."""
     name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$",
                       description="case name (letters, digits, _ . -); recorded in results.json")
-    model: Literal["wing", "typical_section"] = Field(
-        "wing", description="plate wing with control surface, or the 3-DOF typical section")
+    model: Literal["wing", "nastran", "typical_section"] = Field(
+        "wing", description="plate wing with control surface, a wing from a NASTRAN "
+        "bulk-data deck, or the 3-DOF typical section")
     structure: Optional[WingStructure] = Field(None, description="wing model (model: wing)")
+    nastran: Optional[NastranModel] = Field(None, description="the deck (model: nastran; docs/nastran.md)")
     typical_section: Optional[TypicalSection] = Field(None, description="model: typical_section")
     hinge: Optional[Hinge] = Field(None, description="control-surface hinge (required when there is one)")
     flight: Flight = Field(description="flight condition of the analyses")
@@ -33,7 +37,20 @@ class CaseSpec(Section):
 
     @model_validator(mode="after")
     def _kind(self):
-        if self.model == "wing":
+        if self.model != "nastran" and self.nastran is not None:
+            raise ValueError(f"nastran: not allowed when model is {self.model!r}")
+        if self.model == "nastran":
+            if self.nastran is None:
+                raise ValueError("nastran: required when model is 'nastran'")
+            for other in ("structure", "typical_section"):
+                if getattr(self, other) is not None:
+                    raise ValueError(f"{other}: not allowed when model is 'nastran'")
+            if (self.nastran.hinge is None) != (self.hinge is None):
+                raise ValueError("hinge: give both hinge (the law) and nastran.hinge (the "
+                                 "deck's hinge element or grids), or neither")
+            if self.aero.method == "theodorsen":
+                raise ValueError("aero.method: 'theodorsen' is for the typical section only")
+        elif self.model == "wing":
             if self.structure is None:
                 raise ValueError("structure: required when model is 'wing'")
             if self.typical_section is not None:

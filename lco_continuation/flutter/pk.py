@@ -153,7 +153,15 @@ def pk_flutter(model, stiffness: float, speeds: Sequence[float], tol: float = 1e
             def f(u, _j=j, _i=i, _U0=U0, _U1=U1):
                 ref = _j if u - _U0 < _U1 - u else _j + 1
                 return pk.solve(u, s[_i, ref], Z[_i, ref])[0].real
-            Uc = brentq(f, U0, U1, xtol=tol, rtol=1e-12)
+            try:
+                Uc = brentq(f, U0, U1, xtol=tol, rtol=1e-12)
+            except ValueError:
+                # the iteration restarted at an end of the interval converged to another
+                # root there: the crossing of the tracked roots, by linear interpolation
+                Uc = float(U0 + (U1 - U0) * re[j] / (re[j] - re[j + 1]))
+                notes.append(f"mode {i + 1}: zero damping between {U0:g} and {U1:g} m/s "
+                             "located by linear interpolation (a p-k restart found another "
+                             "root at an end)")
             ref = j if Uc - U0 < U1 - Uc else j + 1
             sc, zc, _ = pk.solve(Uc, s[i, ref], Z[i, ref])
             eta = np.abs(phi.T @ model.GM @ zc)

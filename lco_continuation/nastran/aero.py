@@ -1,5 +1,7 @@
 """The aerodynamic model of a deck: CAERO1 boxes as a :class:`PanelGrid`, and the mode
-shapes at the boxes through infinite-plate splines (SPLINE1, SPLINE4).
+shapes at the boxes through infinite-plate splines (SPLINE1, SPLINE4) and beam splines
+(SPLINE2, :func:`beam_spline`). Splines are evaluated in the deck's length unit (so DZ
+keeps its meaning); slopes are turned to SI.
 
 Infinite-plate spline (Harder & Desmarais 1972, J. Aircraft 9(2); MSC Nastran
 Aeroelastic Analysis User's Guide, "Splining"): in the plane of the spline's CAERO1,
@@ -22,9 +24,10 @@ from ..aero.panels import CONTROL_SURFACE, PanelGrid
 from .deck import BulkData, DeckError
 
 
-def panel_grid(bulk: BulkData) -> PanelGrid:
+def panel_grid(bulk: BulkData, length_unit: float = 1.0) -> PanelGrid:
     """The CAERO1 boxes in deck order (each panel chordwise first, as NASTRAN numbers
-    them); part 1 for the AESURF's boxes."""
+    them), corners in metres (``length_unit`` m per deck unit); part 1 for the
+    AESURF's boxes."""
     if not bulk.caeros:
         raise DeckError(f"{bulk.path}: the deck has no CAERO1")
     corners, part, strip, row = [], [], [], []
@@ -38,11 +41,15 @@ def panel_grid(bulk: BulkData) -> PanelGrid:
         strip.append(s0 + ib // c.n_chord)
         row.append(ib % c.n_chord)
         s0 += c.n_span
-    corners = np.concatenate(corners)
+    corners = np.concatenate(corners) * length_unit
     ys = np.unique(np.round(corners[:, :, 1], 12))
     nc = max(c.n_chord for c in bulk.caeros)
-    return PanelGrid(corners=corners, part=np.concatenate(part), strip=np.concatenate(strip),
-                     row=np.concatenate(row), stations=ys, chord_fractions=np.linspace(0, 1, nc + 1))
+    try:
+        return PanelGrid(corners=corners, part=np.concatenate(part), strip=np.concatenate(strip),
+                         row=np.concatenate(row), stations=ys,
+                         chord_fractions=np.linspace(0, 1, nc + 1))
+    except ValueError as e:
+        raise DeckError(f"CAERO1 boxes: {e}") from None
 
 
 def box_ids(bulk: BulkData) -> np.ndarray:
@@ -101,16 +108,153 @@ def _plane(corners):
     return c[0, 0], x, s, n
 
 
-def spline_motion(bulk: BulkData, structure, grid: PanelGrid, modes) -> ModalMotion:
-    """:class:`ModalMotion` of ``modes`` (ndof, m) at the boxes through the deck's
-    splines; every box must be on exactly one spline."""
-    modes = np.asarray(modes, float)
+def _cubic(r):
+    """The infinite beam's kernel |r|^3 / 12 and its first two derivatives."""
+    a = np.abs(r)
+    return a ** 3 / 12.0, r * a / 4.0, a / 2.0
+
+
+def beam_spline(s_grid, s_points, dz: float = 0.0, dthx: float = 0.0, dthy: float = 0.0,
+                dtor: float = 1.0, what: str = "SPLINE2"):
+    """Beam spline (Harder & Desmarais 1972; MSC Nastran Aeroelastic Analysis User's
+    Guide, "Splining"): the weights that give, at stations ``s_points`` along the axis,
+    the deflection w, its slope dw/ds, the twist theta and dtheta/ds from the grids'
+    deflections w_i, slopes (dw/ds)_i and twists theta_i at stations ``s_grid``.
+
+    Bending: ``w(s) = a0 + a1 s + sum P_i K(s - s_i) - sum M_i K'(s - s_i)``, K(r) =
+    |r|^3 / 12 (an infinite beam under point forces P_i and couples M_i), with
+    ``sum P_i = sum (P_i s_i + M_i) = 0``, ``w(s_i) + DZ P_i = w_i`` and, when the slope
+    is attached (DTHX >= 0), ``w'(s_i) + DTHX M_i = (dw/ds)_i``. Torsion: an infinite
+    rod, ``theta(s) = b0 - DTOR sum T_i |s - s_i| / 2``, ``sum T_i = 0``,
+    ``theta(s_i) + DTHY T_i = theta_i`` (DTHY < 0: the twist is not attached, theta = 0).
+    Between the grids with DZ = DTHX = 0 this is the cubic Hermite interpolant of the
+    deflections and slopes (the natural cubic spline of the deflections when slopes are
+    not attached); theta is piecewise linear.
+
+    Returns a dict of (npts, ngrid) arrays: ``w_w, w_s`` (w from w_i and from the slopes),
+    ``ws_w, ws_s`` (dw/ds likewise), ``t_t``, ``ts_t`` (theta and dtheta/ds from theta_i).
+    """
+    sg = np.asarray(s_grid, float)
+    sp_ = np.asarray(s_points, float)
+    n, m = sg.size, sp_.size
+    if np.ptp(sg) <= 1e-12 * max(1.0, np.max(np.abs(sg))):
+        raise DeckError(f"{what}: its grids are at one station of the spline axis; a beam "
+                        "spline needs grids spread along its axis")
+    slopes = dthx >= 0.0
+    r = sg[:, None] - sg[None, :]
+    K, K1, K2 = _cubic(r)
+    if slopes:
+        A = np.block([[K + dz * np.eye(n), -K1], [K1, -K2 + dthx * np.eye(n)]])
+        P = np.block([[np.ones((n, 1)), sg[:, None]], [np.zeros((n, 1)), np.ones((n, 1))]])
+    else:
+        A = K + dz * np.eye(n)
+        P = np.column_stack([np.ones(n), sg])
+    nu = A.shape[0]
+    C = np.block([[A, P], [P.T, np.zeros((2, 2))]])
+    rhs = np.vstack([np.eye(nu), np.zeros((2, nu))])
+    try:
+        coef = np.linalg.solve(C, rhs)                          # (nu + 2, nu)
+    except np.linalg.LinAlgError:
+        raise DeckError(f"{what}: singular beam spline (two grids at one station?)") from None
+    if not np.all(np.isfinite(coef)) or np.linalg.cond(C) > 1e14:
+        raise DeckError(f"{what}: singular beam spline (two grids at one station?)")
+    e = sp_[:, None] - sg[None, :]
+    Ke, K1e, K2e = _cubic(e)
+    if slopes:
+        Ew = np.hstack([Ke, -K1e, np.ones((m, 1)), sp_[:, None]])
+        Es = np.hstack([K1e, -K2e, np.zeros((m, 1)), np.ones((m, 1))])
+    else:
+        Ew = np.hstack([Ke, np.ones((m, 1)), sp_[:, None]])
+        Es = np.hstack([K1e, np.zeros((m, 1)), np.ones((m, 1))])
+    W, Ws = Ew @ coef, Es @ coef
+    zero = np.zeros((m, n))
+    out = dict(w_w=W[:, :n], ws_w=Ws[:, :n],
+               w_s=W[:, n:] if slopes else zero, ws_s=Ws[:, n:] if slopes else zero)
+    if dthy < 0.0:
+        out.update(t_t=zero, ts_t=zero)
+        return out
+    At = -0.5 * dtor * np.abs(r) + dthy * np.eye(n)
+    Ct = np.block([[At, np.ones((n, 1))], [np.ones((1, n)), np.zeros((1, 1))]])
+    ct = np.linalg.solve(Ct, np.vstack([np.eye(n), np.zeros((1, n))]))
+    Et = np.hstack([-0.5 * dtor * np.abs(e), np.ones((m, 1))])
+    Ets = np.hstack([-0.5 * dtor * np.sign(e), np.zeros((m, 1))])
+    out.update(t_t=Et @ ct, ts_t=Ets @ ct)
+    return out
+
+
+def _grid_motion(structure, grids):
+    """(U, R) (ng, 3, ndof): the basic-axis translations and rotations of ``grids`` as
+    rows over q."""
+    index = {int(g): i for i, g in enumerate(structure.grid_ids)}
+    U = np.zeros((len(grids), 3, structure.ndof))
+    R = np.zeros_like(U)
+    for k, g in enumerate(grids):
+        i = index[int(g)]
+        rows = structure.transform[6 * i:6 * i + 6].toarray()
+        U[k] = structure.frames[i] @ rows[:3]
+        R[k] = structure.frames[i] @ rows[3:]
+    return U, R
+
+
+def _spline_rows(bulk: BulkData, structure, grid: PanelGrid, spline, idx, n, ex):
+    """(Hc, Sc, Hf) (len(idx), ndof): the normal displacement at the collocation points,
+    its streamwise slope there and the normal displacement at the force points of the
+    boxes ``idx`` from the spline's grids (deck units for the spline's geometry)."""
+    L = structure.length_unit
+    gidx = [int(np.nonzero(structure.grid_ids == g)[0][0]) for g in spline.grids]
+    xyz = structure.xyz[gidx] / L
+    U, R = _grid_motion(structure, spline.grids)
+    w_g = np.einsum("k,gkd->gd", n, U)                               # (ng, ndof)
+    pc = grid.collocation_points[idx] / L
+    pf = grid.doublet_points[idx] / L
+    what = f"{spline.card} {spline.eid}"
+    if spline.card == "SPLINE2":
+        o = np.asarray(spline.origin, float)
+        a = np.asarray(spline.axis, float)
+        a = a - (a @ n) * n                                           # in the boxes' plane
+        if np.linalg.norm(a) <= 1e-9:
+            raise DeckError(f"{what}: its axis (y of CID) is normal to the boxes of its CAERO1")
+        a = a / np.linalg.norm(a)
+        slope_g = np.einsum("k,gkd->gd", np.cross(a, n), R)          # dw/ds = r . (a x n)
+        twist_g = np.einsum("k,gkd->gd", a, R)                        # rotation about a
+
+        def rows(pts, with_slope):
+            s_p = (pts - o) @ a
+            wts = beam_spline((xyz - o) @ a, s_p, spline.dz, spline.dthx, spline.dthy,
+                              spline.dtor, what)
+            rperp = (pts - o) - s_p[:, None] * a
+            arm = rperp @ np.cross(n, a)            # n . (a x r): twist theta moves w by theta arm
+            w = wts["w_w"] @ w_g + wts["w_s"] @ slope_g + arm[:, None] * (wts["t_t"] @ twist_g)
+            if not with_slope:
+                return w, None
+            ax = a @ ex                              # ds/dx along the flow
+            darm = ex @ np.cross(n, a) - ax * (a @ np.cross(n, a))
+            dw = ax * (wts["ws_w"] @ w_g + wts["ws_s"] @ slope_g) \
+                + arm[:, None] * ax * (wts["ts_t"] @ twist_g) + darm * (wts["t_t"] @ twist_g)
+            return w, dw / L
+        Hc, Sc = rows(pc, True)
+        Hf, _ = rows(pf, False)
+        return Hc, Sc, Hf
+    o = pc[0]                                  # any origin: the spline is translation-invariant
+
+    def local(pts):
+        return np.column_stack([(pts - o) @ ex, (pts - o) @ np.cross(n, ex)])
+    G, Gx = ips(local(xyz), local(pc), spline.dz, what)
+    Gf, _ = ips(local(xyz), local(pf), spline.dz, what)
+    return G @ w_g, (Gx @ w_g) / L, Gf @ w_g
+
+
+def box_interpolation(bulk: BulkData, structure, grid: PanelGrid):
+    """(Hc, Sc, Hf) dense (nbox, ndof): w at the collocation points (along each box's
+    normal), dw/dx there, and w at the force points, from the DOFs q through the deck's
+    splines; every box must be on exactly one spline. DeckError names the spline or box
+    that fails."""
     ids = box_ids(bulk)
     where = {int(b): i for i, b in enumerate(ids)}
     owner = np.full(ids.size, -1)
     caero_of = np.concatenate([np.full(c.corners.shape[0], k) for k, c in enumerate(bulk.caeros)])
-    nm = modes.shape[1]
-    hc, sc, hf = (np.zeros((ids.size, nm)) for _ in range(3))
+    nd = structure.ndof
+    Hc, Sc, Hf = (np.zeros((ids.size, nd)) for _ in range(3))
     for s in bulk.splines:
         idx = np.array([where[b] for b in s.boxes])
         taken = idx[owner[idx] >= 0]
@@ -121,22 +265,20 @@ def spline_motion(bulk: BulkData, structure, grid: PanelGrid, modes) -> ModalMot
         ks = np.unique(caero_of[idx])
         if ks.size != 1:
             raise DeckError(f"{s.card} {s.eid}: its boxes are on more than one CAERO1")
-        o, ex, es, n = _plane(bulk.caeros[int(ks[0])].corners)
-        U = structure.grid_translations(s.grids)                      # (ng, 3, ndof)
-        w_modes = np.einsum("k,gkd,dm->gm", n, U, modes)              # normal displacement
-        xyz = structure.xyz[[int(np.nonzero(structure.grid_ids == g)[0][0]) for g in s.grids]]
-        gxy = np.column_stack([(xyz - o) @ ex, (xyz - o) @ es])
-
-        def local(pts):
-            return np.column_stack([(pts - o) @ ex, (pts - o) @ es])
-        G, Gx = ips(gxy, local(grid.collocation_points[idx]), s.dz, f"{s.card} {s.eid}")
-        Gf, _ = ips(gxy, local(grid.doublet_points[idx]), s.dz, f"{s.card} {s.eid}")
+        _, ex, _, n = _plane(bulk.caeros[int(ks[0])].corners)
+        hc, sc, hf = _spline_rows(bulk, structure, grid, s, idx, n, ex)
         # the box normal may point either way relative to the spline's plane normal
         sign = np.sign(grid.normals[idx] @ n)[:, None]
-        hc[idx] = sign * (G @ w_modes)
-        sc[idx] = sign * (Gx @ w_modes)
-        hf[idx] = sign * (Gf @ w_modes)
+        Hc[idx], Sc[idx], Hf[idx] = sign * hc, sign * sc, sign * hf
     if np.any(owner < 0):
         b = int(ids[np.nonzero(owner < 0)[0][0]])
-        raise DeckError(f"CAERO1 box {b} is on no spline (SPLINE1/SPLINE4)")
-    return ModalMotion(hc, sc, hf)
+        raise DeckError(f"CAERO1 box {b} is on no spline (SPLINE1/SPLINE2/SPLINE4)")
+    return Hc, Sc, Hf
+
+
+def spline_motion(bulk: BulkData, structure, grid: PanelGrid, modes) -> ModalMotion:
+    """:class:`ModalMotion` of ``modes`` (ndof, m) at the boxes through the deck's
+    splines (:func:`box_interpolation`)."""
+    modes = np.asarray(modes, float)
+    Hc, Sc, Hf = box_interpolation(bulk, structure, grid)
+    return ModalMotion(Hc @ modes, Sc @ modes, Hf @ modes)

@@ -12,6 +12,8 @@ message names the card and its id.
 """
 from __future__ import annotations
 
+import functools
+import hashlib
 import io
 import logging
 from contextlib import redirect_stdout
@@ -28,7 +30,7 @@ STRUCTURE_CARDS = frozenset({
     "RBE2", "MPC", "SPC1"})
 AERO_CARDS = frozenset({
     "AERO", "AEROS", "CAERO1", "PAERO1", "AEFACT", "AESURF", "AELIST", "SET1", "SPLINE1",
-    "SPLINE4"})
+    "SPLINE2", "SPLINE4"})
 #: cards read for the flight data or without effect on the model (solution control)
 CONTROL_CARDS = frozenset({
     "PARAM", "MKAERO1", "FLFACT", "FLUTTER", "EIGRL", "EIGR", "ENDDATA", "AESTAT",
@@ -53,14 +55,22 @@ class Caero:
 
 @dataclass(frozen=True, eq=False)
 class Spline:
-    """SPLINE1 or SPLINE4 (infinite-plate spline): ``eid``, ``card``, ``boxes`` the box
-    ids it moves, ``grids`` the SET1 grid ids, ``dz`` the smoothing (attachment
-    flexibility) DZ."""
+    """SPLINE1 or SPLINE4 (infinite-plate spline) or SPLINE2 (beam spline): ``eid``,
+    ``card``, ``boxes`` the box ids it moves, ``grids`` the SET1 grid ids, ``dz`` the
+    smoothing (attachment flexibility) DZ. A SPLINE2 also has ``origin`` and ``axis``
+    (basic: the origin and the unit y axis of its CID, the spline's axis), ``dthx``,
+    ``dthy`` (the attachment flexibilities of the bending slope and the twist; negative:
+    that rotation is not attached) and ``dtor`` (EI/GJ)."""
     eid: int
     card: str
     boxes: Tuple[int, ...]
     grids: Tuple[int, ...]
     dz: float
+    origin: Optional[Tuple[float, float, float]] = None
+    axis: Optional[Tuple[float, float, float]] = None
+    dthx: float = 0.0
+    dthy: float = 0.0
+    dtor: float = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +80,7 @@ class BulkData:
     field (see :func:`read_deck` for each)."""
 
     path: str
+    files: Tuple[str, ...]        # the deck and its INCLUDEs
     grid_ids: np.ndarray          # (ng,)
     xyz: np.ndarray               # (ng, 3) basic
     frames: np.ndarray            # (ng, 3, 3) columns: the grid's CD axes in basic
@@ -95,6 +106,7 @@ class BulkData:
     flfact: Dict[int, Tuple[float, ...]]
     flutter: Optional[dict]
     wtmass: float
+    k6rot: float = 100.0           # PARAM,K6ROT (shell drilling stiffness, nastran.elements)
 
     def grid_index(self) -> Dict[int, int]:
         return {int(g): i for i, g in enumerate(self.grid_ids)}
@@ -122,14 +134,22 @@ def _card_locations(path: Path):
              int(c[3][1]) + 1) for c in cards]
 
 
-def _refuse_unsupported(path: Path):
-    locations = _card_locations(path)
+def _refuse_unsupported(path: Path) -> Tuple[str, ...]:
+    """The files read (the deck and its INCLUDEs); DeckError naming every card not read."""
+    try:
+        with redirect_stdout(io.StringIO()):
+            locations = _card_locations(path)
+    except (KeyError, SyntaxError, ValueError, RuntimeError, AssertionError, IndexError,
+            TypeError, OSError) as e:
+        text = str(e.args[0]) if e.args else str(e)
+        raise DeckError(f"{path}: {text.strip().splitlines()[0] if text.strip() else type(e).__name__}") from None
     bad = [loc for loc in locations if loc[0] not in SUPPORTED]
     if bad:
         shown = "; ".join(f"{n} ({Path(f).name}, line {ln})" for n, f, ln in bad[:10])
         more = f" and {len(bad) - 10} more" if len(bad) > 10 else ""
         raise DeckError(f"{path}: unsupported card(s): {shown}{more} (the cards read are "
                         "listed in docs/nastran.md)")
+    return tuple(dict.fromkeys(str(Path(f).resolve()) for _, f, _ in locations)) or (str(path.resolve()),)
 
 
 def _parse(path: Path):
@@ -154,16 +174,43 @@ def _card_excerpt(text: str) -> str:
     return ""
 
 
+def load_deck(path) -> BulkData:
+    """:func:`read_deck`, remembered for the deck file's path, size and modification
+    time (the case check, the cost estimate and the stages read a deck once)."""
+    p = Path(path).resolve()
+    if not p.is_file():
+        raise DeckError(f"{path}: NASTRAN deck not found")
+    st = p.stat()
+    return _load(str(p), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=4)
+def _load(path: str, size: int, mtime_ns: int) -> BulkData:
+    return read_deck(path)
+
+
+def deck_digest(bulk: BulkData) -> str:
+    """SHA-256 of the bytes of the deck and its INCLUDEs (a changed file changes it)."""
+    h = hashlib.sha256()
+    for f in bulk.files:
+        h.update(f.encode())
+        h.update(Path(f).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def read_deck(path) -> BulkData:
     """Read the bulk data of ``path`` (its INCLUDEs followed); raise :class:`DeckError`."""
     p = Path(path)
     if not p.is_file():
         raise DeckError(f"{p}: NASTRAN deck not found")
-    _refuse_unsupported(p)
+    files = _refuse_unsupported(p)
     m = _parse(p)
     wtmass = 1.0
     if "WTMASS" in m.params:
         wtmass = float(m.params["WTMASS"].values[0])
+    k6rot = 100.0
+    if "K6ROT" in m.params:
+        k6rot = float(m.params["K6ROT"].values[0])
 
     # grids ------------------------------------------------------------------------
     gids = np.array(sorted(m.nodes), int)
@@ -333,6 +380,11 @@ def read_deck(path) -> BulkData:
                 terms.append((int(g), comp, float(a)))
             mpc.append((int(sid), tuple(terms)))
     spc1 = []
+    for card, sets in (("SPC1", m.spcs), ("MPC", m.mpcs)):
+        if len(sets) > 1:
+            ids = sorted(sets)
+            raise DeckError(f"{card}: sets {ids[0]} and {ids[1]}; one constraint set of "
+                            "each kind is read (the one the case control selects)")
     for sid in sorted(m.spcs):
         for c in m.spcs[sid]:
             if c.type != "SPC1":
@@ -343,18 +395,22 @@ def read_deck(path) -> BulkData:
 
     # aerodynamics -------------------------------------------------------------------
     refc, symxz = None, 0
-    if m.aeros is not None:
-        refc, symxz = float(m.aeros.cref), int(m.aeros.sym_xz or 0)
-    elif m.aero is not None:
-        refc, symxz = float(m.aero.cref), int(m.aero.sym_xz or 0)
+    for card, a in (("AEROS", m.aeros), ("AERO", m.aero)):
+        if a is not None:
+            if int(a.acsid or 0) != 0:
+                raise DeckError(f"{card}: ACSID {a.acsid} not read (give 0: the flow is along "
+                                "basic x)")
+            refc = float(a.cref)
+            symxz = int(a.sym_xz or 0)
+            break
     caeros = []
     box_owner = {}
     for eid in sorted(m.caeros):
         c = m.caeros[eid]
         if c.type != "CAERO1":
             raise DeckError(f"{c.type} {eid}: aerodynamic panel not read (CAERO1 is)")
-        if c.Cp() != 0:
-            raise DeckError(f"CAERO1 {eid}: CP {c.Cp()} not read (give 0)")
+        if c.Cp() != 0 and c.cp_ref.type != "CORD2R":
+            raise DeckError(f"CAERO1 {eid}: CP {c.Cp()} is {c.cp_ref.type}; CORD2R is read")
         pts, elems = c.panel_points_elements()
         corners = np.asarray(pts, float)[np.asarray(elems)[:, [0, 3, 2, 1]]]
         ns, nc = _divisions(c)
@@ -390,15 +446,32 @@ def read_deck(path) -> BulkData:
                 raise DeckError(f"SPLINE4 {sid}: METH {s.method} not read (IPS is)")
             boxes = tuple(int(b) for b in s.aelist_ref.elements)
             dz = float(s.dz or 0.0)
+        elif s.type == "SPLINE2":
+            boxes = tuple(range(int(s.box1), int(s.box2) + 1))
+            dz = float(s.dz or 0.0)
         else:
-            raise DeckError(f"{s.type} {sid}: spline not read (SPLINE1, SPLINE4 are)")
+            raise DeckError(f"{s.type} {sid}: spline not read (SPLINE1, SPLINE2, SPLINE4 are)")
         bad = [b for b in boxes if b not in box_owner]
         if bad:
             raise DeckError(f"{s.type} {sid}: box {bad[0]} is not a box of any CAERO1")
+        if getattr(s, "usage", "BOTH") not in (None, "BOTH"):
+            raise DeckError(f"{s.type} {sid}: USAGE {s.usage} not read (BOTH is)")
         grids = tuple(int(g) for g in s.setg_ref.ids)
         for g in grids:
             check_grid(f"SET1 {s.setg} of {s.type}", sid, g)
-        splines.append(Spline(eid=int(sid), card=s.type, boxes=boxes, grids=grids, dz=dz))
+        extra = {}
+        if s.type == "SPLINE2":
+            cid = s.cid_ref
+            if cid.type not in ("CORD2R",) and int(s.cid or 0) != 0:
+                raise DeckError(f"SPLINE2 {sid}: CID {s.cid} is {cid.type}; CORD2R is read")
+            beta = np.asarray(cid.beta(), float)              # rows: the axes in basic
+            extra = dict(origin=tuple(float(v) for v in cid.origin),
+                         axis=tuple(float(v) for v in beta[1]),
+                         dthx=float(s.dthx if s.dthx is not None else 0.0),
+                         dthy=float(s.dthy if s.dthy is not None else 0.0),
+                         dtor=float(s.dtor if s.dtor is not None else 1.0))
+        splines.append(Spline(eid=int(sid), card=s.type, boxes=boxes, grids=grids, dz=dz,
+                              **extra))
 
     machs, ks = [], []
     for mk in m.mkaeros:
@@ -412,14 +485,14 @@ def read_deck(path) -> BulkData:
                        mach=int(f.mach), velocity=int(f.reduced_freq_velocity))
 
     return BulkData(
-        path=str(p), grid_ids=_ro(gids), xyz=_ro(xyz), frames=_ro(frames), permanent_spc=ps,
+        path=str(p), files=files, grid_ids=_ro(gids), xyz=_ro(xyz), frames=_ro(frames), permanent_spc=ps,
         spoints=_ro(spoints), shells=_freeze(_arrays(sh, nodes=int)),
         bars=_freeze(_arrays(bars, nodes=int)), conm2=_freeze(_arrays(conm2, node=int)),
         springs=_freeze(_arrays(springs, dofs=int)), masses=_freeze(_arrays(masses, dofs=int)),
         bushes=_freeze(_arrays(bushes, nodes=int)), rbe2=tuple(rbe2), mpc=tuple(mpc),
         spc1=tuple(spc1), refc=refc, symxz=symxz, caeros=tuple(caeros), control_surface=control,
         splines=tuple(splines), mach_k=(tuple(sorted(set(machs))), tuple(sorted(set(ks)))),
-        flfact=flfact, flutter=flutter, wtmass=wtmass)
+        flfact=flfact, flutter=flutter, wtmass=wtmass, k6rot=k6rot)
 
 
 def _divisions(c) -> Tuple[int, int]:

@@ -8,8 +8,9 @@ of the element's grids in order.
   either diagonal): in the element's plane, bending by the Discrete Kirchhoff Triangle
   and the reduced-cubic consistent mass of the built-in plate (structure.elements, the
   same functions), membrane by the constant-strain triangle with lumped in-plane mass
-  ``rho t A / 3`` per corner, and a drilling spring ``DRILL x E t A`` on the rotation
-  about the normal relative to the element's mean (NASTRAN's K6ROT plays this part);
+  ``rho t A / 3`` per corner, and a drilling spring ``drill x E t A`` on the rotation
+  about the normal relative to the element's mean, ``drill = 1e-6 K6ROT`` (PARAM,K6ROT,
+  default 100 as in MSC Nastran; the same role as NASTRAN's, not its formula);
   rotary inertia is omitted (Kirchhoff).
 - Beam (CBAR, CBEAM of constant section): Euler-Bernoulli with St Venant torsion
   (Przemieniecki 1968, ch. 5), consistent mass of the cubic/linear shape functions with
@@ -23,9 +24,11 @@ import numpy as np
 
 from ..structure.elements import cubic_mass, dkt_stiffness, plate_rigidity
 
-#: drilling stiffness per unit E t A (a small fraction: the in-plane rotation carries
-#: no load in the cards read)
+#: drilling stiffness per unit E t A and unit K6ROT (a small fraction: the in-plane
+#: rotation carries no load in the cards read)
 DRILL = 1e-6
+#: PARAM,K6ROT when the deck does not set it (MSC Nastran's default)
+K6ROT = 100.0
 
 
 def _frame(p):
@@ -41,7 +44,7 @@ def _frame(p):
     return np.array([e1, e2, n]), 0.5 * area2
 
 
-def shell_triangle(p, t, E, nu, rho, nsm=0.0):
+def shell_triangle(p, t, E, nu, rho, nsm=0.0, k6rot=K6ROT):
     """(K, M) (18, 18) of a flat shell triangle with corners p (3, 3), thickness t."""
     R, area = _frame(np.asarray(p, float))
     xy = (np.asarray(p, float) - p[0]) @ R[:2].T                     # (3, 2) local
@@ -66,21 +69,21 @@ def shell_triangle(p, t, E, nu, rho, nsm=0.0):
     drl = np.array([6 * i + 5 for i in range(3)])
     Kl[np.ix_(mem, mem)] = Km
     Kl[np.ix_(ben, ben)] = Kb
-    Kl[np.ix_(drl, drl)] = DRILL * E * t * area * (np.eye(3) - 1.0 / 3.0)
+    Kl[np.ix_(drl, drl)] = DRILL * k6rot * E * t * area * (np.eye(3) - 1.0 / 3.0)
     Ml[np.ix_(ben, ben)] = Mb
     Ml[mem, mem] = (rho * t + nsm) * area / 3.0
     T = np.kron(np.eye(6), R)                                      # local = T global
     return T.T @ Kl @ T, T.T @ Ml @ T
 
 
-def shell_quad(p, t, E, nu, rho, nsm=0.0):
+def shell_quad(p, t, E, nu, rho, nsm=0.0, k6rot=K6ROT):
     """(K, M) (24, 24) of a CQUAD4 (corners p (4, 3)): the mean of the splits 1-2-3 +
     1-3-4 and 1-2-4 + 2-3-4."""
     p = np.asarray(p, float)
     K = np.zeros((24, 24))
     M = np.zeros((24, 24))
     for tri in ((0, 1, 2), (0, 2, 3), (0, 1, 3), (1, 2, 3)):
-        k, m = shell_triangle(p[list(tri)], t, E, nu, rho, nsm)
+        k, m = shell_triangle(p[list(tri)], t, E, nu, rho, nsm, k6rot)
         d = np.array([6 * i + j for i in tri for j in range(6)])
         K[np.ix_(d, d)] += 0.5 * k
         M[np.ix_(d, d)] += 0.5 * m

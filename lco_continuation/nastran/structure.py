@@ -13,6 +13,15 @@ q (the a-set)::
   rigidly, ``u_d = u_i + r_i x (x_d - x_i)``, ``r_d = r_i`` (basic axes);
 - MPC: the first term of each equation is dependent, ``u_1 = -(1/A_1) sum A_j u_j``.
 
+Units: the matrices are assembled in the deck's units and then turned to SI. With
+the deck's length unit L (m) and force unit F (N) (mass unit F s^2 / L), a translation
+is ``L`` times its deck value, a rotation (and a SPOINT) unchanged, so with
+``S = diag(L or 1)`` on the a-set::
+
+    K_SI = F L S^-1 K S^-1,   M_SI = F L S^-1 M S^-1,   T_SI = S_g T S_a^-1
+
+(the energies, in F L, keep their values), the coordinates are L times theirs.
+
 The hinge (docs/nastran.md): a CELAS1/CELAS2 (``theta = u(G1, C1) - u(G2, C2)``), a
 CBUSH with one rotational stiffness (``theta = r_c(GA) - r_c(GB)``, basic axes) or a
 grid pair and axis (``theta = axis . (r(control-surface grid) - r(wing grid))``, basic);
@@ -63,6 +72,21 @@ class NastranStructure:
     spoints: np.ndarray
     hinge_element: Optional[int]
     has_hinge: bool
+    length_unit: float = 1.0
+
+    @property
+    def dof_map(self) -> np.ndarray:
+        """(ng, 3) index in q of each grid's T3, R1, R2 where that g-set DOF is itself an
+        independent DOF (-1 where it is fixed or dependent)."""
+        T = self.transform.tocsr()
+        out = -np.ones((self.grid_ids.size, 3), int)
+        for k, comp in enumerate((2, 3, 4)):
+            rows = 6 * np.arange(self.grid_ids.size) + comp
+            for i, r in enumerate(rows):
+                lo, hi = T.indptr[r], T.indptr[r + 1]
+                if hi - lo == 1 and T.data[lo] != 0.0:
+                    out[i, k] = T.indices[lo]
+        return out
 
     @property
     def ndof(self) -> int:
@@ -137,7 +161,7 @@ def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
     for j, eid in enumerate(sh["eid"]):
         nodes = [int(g) for g in sh["nodes"][j] if g >= 0]
         p = bulk.xyz[[index[g] for g in nodes]]
-        args = (sh["t"][j], sh["E"][j], sh["nu"][j], sh["rho"][j], sh["nsm"][j])
+        args = (sh["t"][j], sh["E"][j], sh["nu"][j], sh["rho"][j], sh["nsm"][j], bulk.k6rot)
         try:
             K, M = (elements.shell_quad if len(nodes) == 4 else elements.shell_triangle)(p, *args)
         except ValueError as e:
@@ -195,8 +219,9 @@ def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
     return mat(Kr, Kc, Kv), mat(Mr, Mc, Mv), dofs
 
 
-def constraint_transform(bulk: BulkData, dofs: _Dofs) -> sp.csr_matrix:
-    """T (n_g, n_a) of the SPC1/PS, RBE2 and MPC constraints (module docstring)."""
+def constraint_transform(bulk: BulkData, dofs: _Dofs):
+    """(T (n_g, n_a) of the SPC1/PS, RBE2 and MPC constraints (module docstring), the
+    g-set index of each a-set DOF (n_a,))."""
     fixed = set()
     for comps, grids in bulk.spc1:
         for g in grids:
@@ -259,7 +284,7 @@ def constraint_transform(bulk: BulkData, dofs: _Dofs) -> sp.csr_matrix:
         for j, v in resolve(d).items():
             if v != 0.0:
                 rows.append(d); cols.append(j); vals.append(v)
-    return sp.coo_matrix((vals, (rows, cols)), shape=(dofs.n, len(free))).tocsr()
+    return sp.coo_matrix((vals, (rows, cols)), shape=(dofs.n, len(free))).tocsr(), np.array(free, int)
 
 
 def _point(dofs: _Dofs, d: int) -> str:
@@ -289,8 +314,8 @@ def _hinge_g(bulk: BulkData, dofs: _Dofs, hinge: HingeSpec):
             k = bulk.bushes["k"][j]
             rot = [c for c in range(3, 6) if k[c] != 0.0]
             if len(rot) != 1 or np.any(k[:3] != 0.0):
-                raise DeckError(f"CBUSH {eid}: a hinge CBUSH has one rotational stiffness "
-                                "(K4, K5 or K6) and nothing else")
+                raise DeckError(f"hinge.element: CBUSH {eid}: a hinge CBUSH has one "
+                                "rotational stiffness (K4, K5 or K6) and nothing else")
             ga, gb = (int(g) for g in bulk.bushes["nodes"][j])
             for sign, g in ((1.0, ga), (-1.0, gb)):
                 if g >= 0:
@@ -298,7 +323,7 @@ def _hinge_g(bulk: BulkData, dofs: _Dofs, hinge: HingeSpec):
                     e = np.zeros(3); e[rot[0] - 3] = 1.0
                     h[dofs.block(g)[3:]] += sign * (F.T @ e)
             return h, eid
-        raise DeckError(f"hinge.element: {eid} is not a CELAS1, CELAS2 or CBUSH of the deck")
+        raise DeckError(f"hinge.element: {eid} names no CELAS1, CELAS2 or CBUSH of the deck")
     a, b = (int(g) for g in hinge.grids)
     axis = np.asarray(hinge.axis, float)
     axis = axis / np.linalg.norm(axis)
@@ -329,23 +354,43 @@ def _mechanism(K0, h):
     return q / theta
 
 
-def build_structure(bulk: BulkData, hinge: Optional[HingeSpec]) -> NastranStructure:
-    """Assemble and constrain a deck's structure with ``hinge`` (None: no hinge)."""
+def _unit_scale(dofs: _Dofs, length_unit: float) -> np.ndarray:
+    """(n_g,) the factor from the deck's value of each g-set DOF to SI: the length unit
+    for translations, 1 for rotations and SPOINTs (module docstring)."""
+    s = np.ones(dofs.n)
+    t = (6 * np.arange(dofs.ng // 6)[:, None] + np.arange(3)).ravel()
+    s[t] = length_unit
+    return s
+
+
+def build_structure(bulk: BulkData, hinge: Optional[HingeSpec], length_unit: float = 1.0,
+                    force_unit: float = 1.0) -> NastranStructure:
+    """Assemble and constrain a deck's structure with ``hinge`` (None: no hinge), in SI
+    from the deck's ``length_unit`` (m) and ``force_unit`` (N) (module docstring)."""
     skip = None
     if hinge is not None and hinge.element is not None:
         skip = int(hinge.element)
     Kg, Mg, dofs = assemble_g(bulk, skip)
-    T = constraint_transform(bulk, dofs)
+    T, free = constraint_transform(bulk, dofs)
+    if T.shape[1] == 0:
+        raise DeckError(f"{bulk.path}: every degree of freedom is constrained")
     K0 = (T.T @ Kg @ T).tocsr()
     M = (T.T @ Mg @ T).tocsr()
+    Sg = _unit_scale(dofs, length_unit)
+    Sa_inv = sp.diags(1.0 / Sg[free])
+    energy = force_unit * length_unit
+    K0 = (energy * (Sa_inv @ K0 @ Sa_inv)).tocsr()
+    M = (energy * (Sa_inv @ M @ Sa_inv)).tocsr()
     K0 = ((K0 + K0.T) * 0.5).tocsr()
     M = ((M + M.T) * 0.5).tocsr()
+    T_deck = T
+    T = (sp.diags(Sg) @ T @ Sa_inv).tocsr()
     hv = np.zeros(T.shape[1])
     I_h = 0.0
     eid = None
     if hinge is not None:
         hg, eid = _hinge_g(bulk, dofs, hinge)
-        hv = np.asarray(T.T @ hg).ravel()
+        hv = np.asarray(T_deck.T @ hg).ravel() / Sg[free]
         what = f"CELAS/CBUSH {eid}" if eid is not None else f"grids {list(hinge.grids)}"
         if not np.any(hv):
             raise DeckError(f"hinge ({what}): its DOFs are all constrained")
@@ -356,7 +401,9 @@ def build_structure(bulk: BulkData, hinge: Optional[HingeSpec]) -> NastranStruct
                             "to rotate about its hinge once the spring is removed")
         I_h = float(q @ (M @ q))
     hv.setflags(write=False)
+    xyz = np.asarray(bulk.xyz) * length_unit
+    xyz.setflags(write=False)
     return NastranStructure(K0=K0, M=M, transform=T, hinge_vector=hv, hinge_inertia=I_h,
-                            grid_ids=bulk.grid_ids, xyz=bulk.xyz, frames=bulk.frames,
+                            grid_ids=bulk.grid_ids, xyz=xyz, frames=bulk.frames,
                             spoints=bulk.spoints, hinge_element=eid,
-                            has_hinge=hinge is not None)
+                            has_hinge=hinge is not None, length_unit=float(length_unit))

@@ -33,6 +33,17 @@ def modes(results: dict, out: Path) -> str:
                          "basis error"), numeric=(1, 2, 3))]
     if m.get("note"):
         text.append(f"<p>{escape(m['note'])}</p>")
+    if m.get("deck"):
+        units = m.get("units") or {}
+        text.append(key_value([
+            ("NASTRAN deck", m["deck"]),
+            ("files read", ", ".join(str(f).rsplit("/", 1)[-1] for f in m.get("deck_files") or [])),
+            ("grids, DOFs after constraints", f"{m.get('n_grids')}, {m.get('ndof')}"),
+            ("deck units", f"length {units.get('length_m')} m, force {units.get('force_n')} N"),
+            ("hinge element", m.get("hinge_element") if m.get("hinge_element") is not None else "–")]))
+        text.append(figure(out / "nastran_model.png", "The imported model: the deck's "
+                           "structural elements and grids (left) and its aerodynamic boxes, "
+                           "the control surface's in orange (right)."))
     text.append(figure(out / "modes_shapes.png", "Mode shapes of the modal basis."))
     text.append(figure(out / "modes_vs_stiffness.png", "Mode frequencies against hinge stiffness."))
     return "\n".join(text)

@@ -1,0 +1,92 @@
+"""The deck of a ``model: nastran`` case: its path resolved against the case file, and
+the whole model built once at load time (structure with the hinge, boxes, splines), so
+that a malformed deck is bad input (status 2, the card and its id named) before any
+work."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from .errors import CaseError
+
+#: the case's aero.symmetry for each AERO/AEROS SYMXZ of the deck
+SYMMETRY_OF_SYMXZ = {1: "symmetric", -1: "antisymmetric", 0: "none"}
+
+
+def resolve_deck(spec, source: str):
+    """``spec`` with ``nastran.deck`` made absolute: relative to the case file's folder
+    (``source``), or to the working directory when the case is not read from a file."""
+    deck = Path(spec.nastran.deck).expanduser()
+    if not deck.is_absolute():
+        base = Path(source).parent if source and not source.startswith("<") else Path.cwd()
+        deck = (base / deck).resolve()
+    nastran = spec.nastran.model_copy(update={"deck": str(deck)})
+    return spec.model_copy(update={"nastran": nastran})
+
+
+def hinge_spec(case):
+    """The deck's hinge of a case (:class:`~lco_continuation.nastran.HingeSpec`) or None."""
+    from ..nastran import HingeSpec
+    h = case.nastran.hinge
+    if h is None:
+        return None
+    return HingeSpec(element=h.element, grids=tuple(h.grids) if h.grids else None,
+                     axis=tuple(h.axis) if h.axis else None)
+
+
+def imported_model(case):
+    """(bulk data, structure in SI, panel grid in m) of a ``model: nastran`` case; raise
+    :class:`CaseError` naming ``nastran.deck`` (or ``nastran.hinge``) and the card."""
+    try:
+        from ..nastran import DeckError, build_structure, load_deck, panel_grid
+    except ImportError as e:                       # pragma: no cover - the extra is missing
+        raise CaseError(f"nastran.deck: reading a NASTRAN deck needs pyNastran "
+                        f"(pip install -e \".[nastran]\"): {e}") from None
+    n = case.nastran
+    try:
+        bulk = load_deck(n.deck)
+    except DeckError as e:
+        raise CaseError(f"nastran.deck: {e}") from None
+    try:
+        structure = build_structure(bulk, hinge_spec(case), n.units.length_m, n.units.force_n)
+    except DeckError as e:
+        text = str(e)
+        if text.startswith("hinge."):               # names the hinge key itself
+            raise CaseError(f"nastran.{text}") from None
+        if text.startswith("hinge"):
+            raise CaseError(f"nastran.hinge: {text}") from None
+        raise CaseError(f"nastran.deck: {text}") from None
+    try:
+        grid = panel_grid(bulk, n.units.length_m)
+    except DeckError as e:
+        raise CaseError(f"nastran.deck: {e}") from None
+    return bulk, structure, grid
+
+
+def check_deck(case, source: str = "<case>") -> None:
+    """Build the deck's model and its splines once; CaseError on any fault."""
+    from ..nastran import DeckError, box_interpolation
+    bulk, structure, grid = imported_model(case)
+    try:
+        box_interpolation(bulk, structure, grid)
+    except DeckError as e:
+        raise CaseError(f"{source}:\nnastran.deck: {e}") from None
+    if case.hinge is not None and bulk.control_surface is None:
+        raise CaseError(f"{source}:\nnastran.deck: the case has a hinge but the deck has no "
+                        "AESURF (the control surface's boxes)")
+    if bulk.refc is not None:
+        want = SYMMETRY_OF_SYMXZ.get(bulk.symxz, "none")
+        if case.aero.symmetry != want:
+            raise CaseError(f"{source}:\naero.symmetry: the deck's AERO/AEROS has SYMXZ "
+                            f"{bulk.symxz} ({want}); the case says {case.aero.symmetry!r}")
+    if structure.ndof < case.nastran.n_modes + 1:
+        raise CaseError(f"{source}:\nnastran.n_modes: {case.nastran.n_modes} modes asked for, "
+                        f"the deck's structure has {structure.ndof} degrees of freedom")
+
+
+def reference_semichord(case, bulk) -> float:
+    """b_ref, m: ``aero.b_ref``, else half the deck's AERO/AEROS reference chord."""
+    if case.aero.b_ref is not None:
+        return float(case.aero.b_ref)
+    if bulk.refc is None or bulk.refc <= 0.0:
+        raise CaseError("aero.b_ref: required (the deck has no AERO/AEROS reference chord)")
+    return 0.5 * bulk.refc * case.nastran.units.length_m
