@@ -131,11 +131,45 @@ def _card_locations(path: Path):
     cards, _, _ = model.get_bdf_cards(out[3], out[4])
     files = list(obj.active_filenames)
     return [(c[0], files[int(c[3][0])] if int(c[3][0]) < len(files) else str(path),
-             int(c[3][1]) + 1) for c in cards]
+             int(c[3][1]) + 1, _first_field(c[2])) for c in cards]
 
 
-def _refuse_unsupported(path: Path) -> Tuple[str, ...]:
-    """The files read (the deck and its INCLUDEs); DeckError naming every card not read."""
+def _first_field(lines) -> str:
+    """The card's second field (its id) from its first line (free, small or large field)."""
+    line = lines[0] if lines else ""
+    if "," in line:
+        parts = line.split(",")
+        return parts[1].strip() if len(parts) > 1 else ""
+    width = 16 if line[:8].rstrip().endswith("*") else 8
+    return line[8:8 + width].strip()
+
+
+#: pyNastran's name of a referenced id -> the kind of card it names
+_REFERENCED = {"pid": "property", "nid": "GRID", "mid": "material (MAT1)", "cid": "coordinate system",
+               "cp": "coordinate system", "cd": "coordinate system", "g": "GRID", "ga": "GRID",
+               "gb": "GRID", "set_id": "SET1", "aelist": "AELIST", "caero": "CAERO1",
+               "paero": "PAERO1", "lspan": "AEFACT", "lchord": "AEFACT", "sid": "set"}
+
+
+def _xref_message(text: str, locations) -> Optional[str]:
+    """'<CARD> <id> (file, line n): <kind> <ref> is referenced but not defined' from
+    pyNastran's cross-reference error text, or None when it has no such statement."""
+    import re
+    m = re.search(r"(\w+)=(-?\d+)\s*(?:\\n)?\s*(?:not found|is not an? .*?)?, which is "
+                  r"required by (\w+) (?:\w+)=(\d+)", text)
+    if not m:
+        return None
+    name, ref, card, eid = m.groups()
+    kind = _REFERENCED.get(name.lower(), name)
+    where = [f"{Path(f).name}, line {ln}" for n, f, ln, first in locations
+             if n == card and first == eid]
+    at = f" ({where[0]})" if where else ""
+    return f"{card} {eid}{at}: {kind} {ref} is referenced but not defined"
+
+
+def _refuse_unsupported(path: Path):
+    """(the files read (the deck and its INCLUDEs), each card's (name, file, line, id));
+    DeckError naming every card not read."""
     try:
         with redirect_stdout(io.StringIO()):
             locations = _card_locations(path)
@@ -145,14 +179,16 @@ def _refuse_unsupported(path: Path) -> Tuple[str, ...]:
         raise DeckError(f"{path}: {text.strip().splitlines()[0] if text.strip() else type(e).__name__}") from None
     bad = [loc for loc in locations if loc[0] not in SUPPORTED]
     if bad:
-        shown = "; ".join(f"{n} ({Path(f).name}, line {ln})" for n, f, ln in bad[:10])
+        shown = "; ".join(f"{n} {first} ({Path(f).name}, line {ln})".replace("  ", " ")
+                          for n, f, ln, first in bad[:10])
         more = f" and {len(bad) - 10} more" if len(bad) > 10 else ""
         raise DeckError(f"{path}: unsupported card(s): {shown}{more} (the cards read are "
                         "listed in docs/nastran.md)")
-    return tuple(dict.fromkeys(str(Path(f).resolve()) for _, f, _ in locations)) or (str(path.resolve()),)
+    files = tuple(dict.fromkeys(str(Path(f).resolve()) for _, f, _, _ in locations))
+    return files or (str(path.resolve()),), locations
 
 
-def _parse(path: Path):
+def _parse(path: Path, locations=()):
     from pyNastran.bdf.bdf import BDF
     logging.getLogger("pyNastran").setLevel(logging.ERROR)
     model = BDF(debug=None)
@@ -162,6 +198,9 @@ def _parse(path: Path):
     except (KeyError, SyntaxError, ValueError, RuntimeError, AssertionError,
             IndexError, TypeError) as e:
         text = str(e.args[0]) if e.args else str(e)
+        named = _xref_message(text, locations)
+        if named:
+            raise DeckError(f"{path}: {named}") from None
         raise DeckError(f"{path}: {text.strip().splitlines()[0] if text.strip() else type(e).__name__}"
                         + _card_excerpt(text)) from None
     return model
@@ -203,8 +242,8 @@ def read_deck(path) -> BulkData:
     p = Path(path)
     if not p.is_file():
         raise DeckError(f"{p}: NASTRAN deck not found")
-    files = _refuse_unsupported(p)
-    m = _parse(p)
+    files, locations = _refuse_unsupported(p)
+    m = _parse(p, locations)
     wtmass = 1.0
     if "WTMASS" in m.params:
         wtmass = float(m.params["WTMASS"].values[0])

@@ -23,7 +23,7 @@ PACKAGE = ROOT / "lco_continuation"
 LAYERS = {
     "__init__": 0, "continuation": 0, "geometry": 0,
     "structure": 1, "aero": 1, "rfa": 1, "model": 1, "nonlinear": 1, "flutter": 1,
-    "hb": 1, "periodic": 1, "simulate": 1, "section": 1,
+    "hb": 1, "periodic": 1, "simulate": 1, "section": 1, "nastran": 1,
     "plotting": 2, "cases": 2,
     "store": 3, "progress": 3, "preflight": 3, "pipeline": 3, "stages": 3, "reporting": 3,
     "cli": 4, "api": 4, "__main__": 4,
