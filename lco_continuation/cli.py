@@ -3,6 +3,7 @@
     lco run CASE.yaml --out DIR [--only STAGE[,STAGE...]] [--workers N]
             [--scheduler ADDRESS] [--quiet]
     lco check CASE.yaml
+    lco export CASE.yaml --nastran DIR
 
 Exit status: 0 done; 2 bad input (message names the key path, nothing written): a
 case file that does not validate or exceeds its ``limits``, and run arguments that
@@ -40,6 +41,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress output")
     c = sub.add_parser("check", help="validate a case file")
     c.add_argument("case")
+    e = sub.add_parser("export", help="write a plate-wing case as a NASTRAN SOL 145 deck")
+    e.add_argument("case")
+    e.add_argument("--nastran", required=True, metavar="DIR",
+                   help="folder for <case name>.bdf (docs/nastran.md)")
     return p
 
 
@@ -78,6 +83,28 @@ def _run_arguments(args):
     return only, None
 
 
+def _export(case, folder) -> int:
+    """``lco export CASE --nastran DIR``: the SOL 145 deck (stages.export_nastran)."""
+    from .cases import CaseError
+    from .preflight import RunArgumentError, check_out_dir
+    try:
+        check_out_dir(folder)
+    except RunArgumentError as e:
+        return _bad_input(str(e).replace("--out", "--nastran"))
+    try:
+        from .stages.export_nastran import export_case
+    except ImportError as e:
+        sys.stderr.write(f"lco: error: writing a NASTRAN deck needs pyNastran "
+                         f"(pip install -e \".[nastran]\"): {e}\n")
+        return 1
+    try:
+        path = export_case(case, folder)
+    except CaseError as e:
+        return _bad_input(str(e))
+    print(f"SOL 145 deck: {path}")
+    return 0
+
+
 def main(argv=None) -> int:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     os.environ.setdefault("MKL_NUM_THREADS", "1")
@@ -94,6 +121,8 @@ def main(argv=None) -> int:
     if args.command == "check":
         print(f"{args.case}: valid case '{case.name}' ({case.model})")
         return 0
+    if args.command == "export":
+        return _export(case, args.nastran)
     only, problem = _run_arguments(args)
     if problem:
         return _bad_input(problem)

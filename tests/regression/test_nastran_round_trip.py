@@ -1,0 +1,125 @@
+"""Round trip (an invariance, not published data): the reference wing written as a SOL
+145 deck by ``lco export --nastran`` and read back as a ``model: nastran`` case is the
+same model by another route.
+
+- Structure: the deck's CTRIA3 are assembled by the same DKT and cubic-mass functions,
+  the hinge joint becomes RBE2s and the actuator an MPC on a SPOINT with a CELAS2, in
+  another DOF numbering; so the invariants agree to the large-field cards' 11 digits:
+  direct frequencies at K_theta, fictitious-mass frequencies, the hinge inertia, and
+  the fictitious-mass basis's GM, GK0 and hinge_row (modes unique up to sign).
+- Boxes: the CAERO1 with its AEFACT divisions gives the aero stage's boxes and control
+  surface to round-off.
+- GAF and flutter pass through the deck's infinite-plate splines instead of the plate
+  elements' own interpolation: they agree to the splines' accuracy (measured: GAF
+  within 2.6 % of its largest entry, p-k flutter speed within 0.1 %), which is what a
+  NASTRAN user's cross-check of the deck can expect at best.
+"""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from lco_continuation.aero import aic_table, grid_for_case
+from lco_continuation.aero.gaf import gaf, motion_from_structure
+from lco_continuation.cases import load_case
+from lco_continuation.nastran import HingeSpec, build_structure, panel_grid, read_deck, spline_motion
+from lco_continuation.pipeline import run_case
+from lco_continuation.structure import build_structure as plate_structure
+from lco_continuation.structure import direct_modes, fictitious_mass_modes
+
+ROOT = Path(__file__).resolve().parents[2]
+WING = ROOT / "cases" / "bae2004_wing_freeplay.yaml"
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """(case, deck path, the imported case file) of the exported reference wing."""
+    out = tmp_path_factory.mktemp("export")
+    p = subprocess.run([sys.executable, "-m", "lco_continuation", "export", str(WING),
+                        "--nastran", str(out)], capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert p.returncode == 0, p.stderr
+    deck = out / "bae2004_wing_freeplay.bdf"
+    assert deck.is_file() and f"SOL 145 deck: {deck}" in p.stdout
+    case = load_case(WING)
+    spec = {"name": "bae2004_round_trip", "model": "nastran",
+            "nastran": {"deck": deck.name, "hinge": {"element": 900001},
+                        "n_modes": case.structure.n_modes},
+            "hinge": case.hinge.model_dump(), "flight": case.flight.model_dump(),
+            "aero": case.aero.model_dump(), "rfa": case.rfa.model_dump()}
+    imported = out / "round_trip.yaml"
+    imported.write_text(yaml.safe_dump(spec))
+    return case, deck, imported
+
+
+@pytest.fixture(scope="module")
+def models(exported):
+    case, deck, _ = exported
+    bulk = read_deck(deck)
+    return (case, plate_structure(case.structure), grid_for_case(case), bulk,
+            build_structure(bulk, HingeSpec(element=900001)), panel_grid(bulk))
+
+
+def _signs(a, b):
+    return np.where(np.sign(a) == np.sign(b), 1.0, -1.0)
+
+
+def test_structure_round_trip(models):
+    case, s0, _, bulk, s1, _ = models
+    K = case.hinge.stiffness
+    assert s1.ndof == s0.ndof
+    assert bulk.springs["k"][list(bulk.springs["eid"]).index(900001)] == K
+    f0, _ = direct_modes(s0, K, 8)
+    f1, _ = direct_modes(s1, K, 8)
+    np.testing.assert_allclose(f1, f0, rtol=1e-9)
+    assert s1.hinge_inertia == pytest.approx(s0.hinge_inertia, rel=1e-9)
+    b0, b1 = fictitious_mass_modes(s0, 8), fictitious_mass_modes(s1, 8)
+    np.testing.assert_allclose(b1.fm_frequencies_hz[1:], b0.fm_frequencies_hz[1:], rtol=1e-9)
+    sg = _signs(b0.hinge_row, b1.hinge_row)
+    np.testing.assert_allclose(b1.hinge_row * sg, b0.hinge_row, rtol=1e-8, atol=1e-12)
+    S = np.outer(sg, sg)
+    np.testing.assert_allclose(b1.GM * S, b0.GM, atol=1e-8)
+    np.testing.assert_allclose(b1.GK0 * S, b0.GK0, rtol=1e-8, atol=1e-11 * np.abs(b0.GK0).max())
+
+
+def test_boxes_round_trip(models):
+    case, _, g0, bulk, _, g1 = models
+    np.testing.assert_allclose(g1.corners, g0.corners, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(g1.part, g0.part)
+    assert 0.5 * bulk.refc == pytest.approx(0.5 * (0.6261 + 0.2371) / 2, rel=1e-12)
+    assert bulk.symxz == 1 and bulk.control_surface[0] == "FLAP"
+
+
+def test_gaf_through_the_splines(models):
+    case, s0, g0, bulk, s1, g1 = models
+    b0, b1 = fictitious_mass_modes(s0, 8), fictitious_mass_modes(s1, 8)
+    sg = _signs(b0.hinge_row, b1.hinge_row)
+    k = np.array([0.0, 0.1, 0.5, 1.4])
+    table = aic_table(g0.corners, case.flight.mach, k, 0.2158, method="dlm", symmetry="symmetric")
+    Q0 = gaf(table, motion_from_structure(s0, g0, b0.Phi), g0.areas).Q
+    Q1 = gaf(table, spline_motion(bulk, s1, g1, b1.Phi * sg), g1.areas).Q
+    assert np.max(np.abs(Q1 - Q0)) <= 0.04 * np.max(np.abs(Q0))
+    # the physical modes' diagonal (the first four) within 8 % each
+    for i in range(4):
+        d = np.abs(np.diag(Q1[i])[:4] - np.diag(Q0[i])[:4]) / np.abs(np.diag(Q0[i])[:4])
+        assert np.all(d < 0.08), (k[i], d)
+
+
+@pytest.mark.slow
+def test_flutter_round_trip(exported, reference_wing_rfa, tmp_path):
+    """p-k and root-locus flutter of the imported deck against the built-in wing's."""
+    case, _, imported = exported
+    _, rfa_dir, _ = reference_wing_rfa
+    own = tmp_path / "own"
+    shutil.copytree(rfa_dir, own)
+    r0 = run_case(case, own, only=["flutter"], quiet=True, log=lambda m: None)["flutter"]
+    r1 = run_case(load_case(imported), tmp_path / "imported", only=["flutter"], quiet=True,
+                  log=lambda m: None)["flutter"]
+    for a, b in ((r1, r0), (r1["crosscheck"], r0["crosscheck"])):
+        assert a["speed"] == pytest.approx(b["speed"], rel=5e-3)
+        assert a["frequency_hz"] == pytest.approx(b["frequency_hz"], rel=5e-3)
