@@ -215,7 +215,8 @@ def _spline_rows(bulk: BulkData, structure, grid: PanelGrid, spline, idx, n, ex)
         if np.linalg.norm(a) <= 1e-9:
             raise DeckError(f"{what}: its axis (y of CID) is normal to the boxes of its CAERO1")
         a = a / np.linalg.norm(a)
-        slope_g = np.einsum("k,gkd->gd", np.cross(a, n), R)          # dw/ds = r . (a x n)
+        # dw/ds = r . (a x n), per deck length unit (w is in metres, s in deck units)
+        slope_g = L * np.einsum("k,gkd->gd", np.cross(a, n), R)
         twist_g = np.einsum("k,gkd->gd", a, R)                        # rotation about a
 
         def rows(pts, with_slope):
@@ -223,12 +224,13 @@ def _spline_rows(bulk: BulkData, structure, grid: PanelGrid, spline, idx, n, ex)
             wts = beam_spline((xyz - o) @ a, s_p, spline.dz, spline.dthx, spline.dthy,
                               spline.dtor, what)
             rperp = (pts - o) - s_p[:, None] * a
-            arm = rperp @ np.cross(n, a)            # n . (a x r): twist theta moves w by theta arm
+            # n . (a x r): a twist theta moves w by theta arm (arm in metres)
+            arm = L * (rperp @ np.cross(n, a))
             w = wts["w_w"] @ w_g + wts["w_s"] @ slope_g + arm[:, None] * (wts["t_t"] @ twist_g)
             if not with_slope:
                 return w, None
             ax = a @ ex                              # ds/dx along the flow
-            darm = ex @ np.cross(n, a) - ax * (a @ np.cross(n, a))
+            darm = L * (ex @ np.cross(n, a))         # d arm / dx per deck unit
             dw = ax * (wts["ws_w"] @ w_g + wts["ws_s"] @ slope_g) \
                 + arm[:, None] * ax * (wts["ts_t"] @ twist_g) + darm * (wts["t_t"] @ twist_g)
             return w, dw / L

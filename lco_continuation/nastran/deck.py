@@ -87,7 +87,7 @@ class BulkData:
     permanent_spc: Dict[int, str]  # grid id -> PS components
     spoints: np.ndarray           # (ns,) scalar point ids
     shells: dict                  # eid, nodes (ne, 4) (-1 for a CTRIA3's 4th), t, E, nu, rho, nsm
-    bars: dict                    # eid, nodes (nb, 2), v (nb, 3), A, I1, I2, J, E, G, rho, nsm
+    bars: dict                    # eid, card, nodes (nb, 2), v (nb, 3), A, I1, I2, J, E, G, rho, nsm
     conm2: dict                   # eid, node, mass, offset (n, 3), inertia (n, 3, 3)
     springs: dict                 # eid, card, k, dofs (n, 2, 2) (grid, component; 0, 0 = ground)
     masses: dict                  # eid, m, dofs (n, 2, 2)
@@ -279,7 +279,7 @@ def read_deck(path) -> BulkData:
 
     # shells -----------------------------------------------------------------------
     sh = dict(eid=[], nodes=[], t=[], E=[], nu=[], rho=[], nsm=[])
-    bars = dict(eid=[], nodes=[], v=[], A=[], I1=[], I2=[], J=[], E=[], G=[], rho=[], nsm=[])
+    bars = dict(eid=[], card=[], nodes=[], v=[], A=[], I1=[], I2=[], J=[], E=[], G=[], rho=[], nsm=[])
     springs = dict(eid=[], card=[], k=[], dofs=[])
     masses = dict(eid=[], m=[], dofs=[])
     bushes = dict(eid=[], nodes=[], k=[])
@@ -341,7 +341,8 @@ def read_deck(path) -> BulkData:
                 xa = np.asarray(e.x, float)
                 cd = m.nodes[ga].cd_ref
                 v = np.asarray(cd.beta(), float).T @ xa
-            bars["eid"].append(eid); bars["nodes"].append([ga, gb]); bars["v"].append(v)
+            bars["eid"].append(eid); bars["card"].append(e.type)
+            bars["nodes"].append([ga, gb]); bars["v"].append(v)
             for key, val in (("A", A), ("I1", I1), ("I2", I2), ("J", J)):
                 bars[key].append(float(val))
             bars["E"].append(float(mat.e)); bars["G"].append(float(mat.g))

@@ -13,8 +13,9 @@ of the element's grids in order.
   default 100 as in MSC Nastran; the same role as NASTRAN's, not its formula);
   rotary inertia is omitted (Kirchhoff).
 - Beam (CBAR, CBEAM of constant section): Euler-Bernoulli with St Venant torsion
-  (Przemieniecki 1968, ch. 5), consistent mass of the cubic/linear shape functions with
-  the torsional inertia ``rho (I1 + I2)``; plane 1 (element x-y) bends with E I1, plane
+  (Przemieniecki 1968, ch. 5), consistent mass of the cubic/linear shape functions, with
+  the torsional inertia ``rho (I1 + I2)`` for a CBEAM and none for a CBAR (as MSC
+  Nastran's CBAR: PT145's torsion frequencies, tests/verification); plane 1 (element x-y) bends with E I1, plane
   2 (x-z) with E I2; the element y axis is the orientation vector's part normal to x.
 - CONM2: mass at an offset with its inertia about its centre of gravity.
 """
@@ -90,8 +91,10 @@ def shell_quad(p, t, E, nu, rho, nsm=0.0, k6rot=K6ROT):
     return K, M
 
 
-def beam(pa, pb, v, A, I1, I2, J, E, G, rho, nsm=0.0):
-    """(K, M) (12, 12) of a straight beam from pa to pb, orientation vector v."""
+def beam(pa, pb, v, A, I1, I2, J, E, G, rho, nsm=0.0, torsional_inertia=True):
+    """(K, M) (12, 12) of a straight beam from pa to pb, orientation vector v; the mass
+    moment of inertia about its axis ``rho (I1 + I2)`` per length when
+    ``torsional_inertia`` (CBEAM), none otherwise (CBAR)."""
     pa, pb, v = (np.asarray(a, float) for a in (pa, pb, v))
     L = np.linalg.norm(pb - pa)
     ex = (pb - pa) / L
@@ -124,7 +127,8 @@ def beam(pa, pb, v, A, I1, I2, J, E, G, rho, nsm=0.0):
     mu = rho * A + nsm
     M = np.zeros((12, 12))
     M[np.ix_([0, 6], [0, 6])] = mu * L / 6.0 * np.array([[2, 1], [1, 2]])
-    M[np.ix_([3, 9], [3, 9])] = rho * (I1 + I2) * L / 6.0 * np.array([[2, 1], [1, 2]])
+    if torsional_inertia:
+        M[np.ix_([3, 9], [3, 9])] = rho * (I1 + I2) * L / 6.0 * np.array([[2, 1], [1, 2]])
     M[np.ix_(d1, d1)] += s1 @ bmass(mu) @ s1
     M[np.ix_(d2, d2)] += s2 @ bmass(mu) @ s2
     T = np.kron(np.eye(4), R)

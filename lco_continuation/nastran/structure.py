@@ -175,7 +175,8 @@ def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
         try:
             K, M = elements.beam(bulk.xyz[index[ga]], bulk.xyz[index[gb]], b["v"][j], b["A"][j],
                                  b["I1"][j], b["I2"][j], b["J"][j], b["E"][j], b["G"][j],
-                                 b["rho"][j], b["nsm"][j])
+                                 b["rho"][j], b["nsm"][j],
+                                 torsional_inertia=b["card"][j] == "CBEAM")
         except ValueError as e:
             raise DeckError(f"CBAR/CBEAM {eid}: {e}") from None
         d = np.concatenate([dofs.block(ga), dofs.block(gb)])
