@@ -78,7 +78,7 @@ def check_deck(case, source: str = "<case>") -> None:
         if case.aero.symmetry != want:
             raise CaseError(f"{source}:\naero.symmetry: the deck's AERO/AEROS has SYMXZ "
                             f"{bulk.symxz} ({want}); the case says {case.aero.symmetry!r}")
-    if structure.ndof < case.nastran.n_modes + 1:
+    if structure.ndof < case.nastran.n_modes:
         raise CaseError(f"{source}:\nnastran.n_modes: {case.nastran.n_modes} modes asked for, "
                         f"the deck's structure has {structure.ndof} degrees of freedom")
 

@@ -107,6 +107,7 @@ class BulkData:
     flutter: Optional[dict]
     wtmass: float
     k6rot: float = 100.0           # PARAM,K6ROT (shell drilling stiffness, nastran.elements)
+    coupled_mass: bool = False     # PARAM,COUPMASS > 0: consistent element masses, else lumped
 
     def grid_index(self) -> Dict[int, int]:
         return {int(g): i for i, g in enumerate(self.grid_ids)}
@@ -250,6 +251,7 @@ def read_deck(path) -> BulkData:
     k6rot = 100.0
     if "K6ROT" in m.params:
         k6rot = float(m.params["K6ROT"].values[0])
+    coupled = "COUPMASS" in m.params and float(m.params["COUPMASS"].values[0]) > 0
 
     # grids ------------------------------------------------------------------------
     gids = np.array(sorted(m.nodes), int)
@@ -532,7 +534,7 @@ def read_deck(path) -> BulkData:
         bushes=_freeze(_arrays(bushes, nodes=int)), rbe2=tuple(rbe2), mpc=tuple(mpc),
         spc1=tuple(spc1), refc=refc, symxz=symxz, caeros=tuple(caeros), control_surface=control,
         splines=tuple(splines), mach_k=(tuple(sorted(set(machs))), tuple(sorted(set(ks)))),
-        flfact=flfact, flutter=flutter, wtmass=wtmass, k6rot=k6rot)
+        flfact=flfact, flutter=flutter, wtmass=wtmass, k6rot=k6rot, coupled_mass=coupled)
 
 
 def _divisions(c) -> Tuple[int, int]:

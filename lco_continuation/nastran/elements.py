@@ -18,6 +18,9 @@ of the element's grids in order.
   Nastran's CBAR: PT145's torsion frequencies, tests/verification); plane 1 (element x-y) bends with E I1, plane
   2 (x-z) with E I2; the element y axis is the orientation vector's part normal to x.
 - CONM2: mass at an offset with its inertia about its centre of gravity.
+- Lumped masses (PARAM,COUPMASS absent or not positive, NASTRAN's default): a shell's
+  mass ``(rho t + nsm) A`` and a beam's ``(rho A + nsm) L`` shared equally among its
+  grids on the three translations, no rotary inertia (:func:`lumped_mass`).
 """
 from __future__ import annotations
 
@@ -148,3 +151,17 @@ def conm2(mass, offset, inertia):
     M = mass * Gm.T @ Gm
     M[3:, 3:] += np.asarray(inertia, float)
     return M
+
+
+def lumped_mass(total: float, n_grids: int) -> np.ndarray:
+    """M (6 n, 6 n): ``total`` shared equally among ``n_grids`` grids on T1, T2, T3."""
+    d = np.tile([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], n_grids) * (total / n_grids)
+    return np.diag(d)
+
+
+def shell_area(p) -> float:
+    """Area of a flat triangle or quadrilateral with corners p (3 or 4, 3)."""
+    p = np.asarray(p, float)
+    if p.shape[0] == 3:
+        return 0.5 * float(np.linalg.norm(np.cross(p[1] - p[0], p[2] - p[0])))
+    return 0.5 * float(np.linalg.norm(np.cross(p[2] - p[0], p[3] - p[1])))

@@ -23,7 +23,8 @@ The model is the one the modes stage builds, card for card:
   RHOREF, SYMXZ), AESURF 1 with AELIST 1 of the control-surface boxes, SPLINE4 on the
   wing's nodes for the wing's boxes and on the control surface's for its boxes
   (infinite-plate splines);
-- EIGRL for the case's number of modes, MKAERO1 over the case's k (0 written as 0.001,
+- PARAM,COUPMASS,1 (consistent element masses, as the built-in plate's), EIGRL for
+  the case's number of modes, MKAERO1 over the case's k (0 written as 0.001,
   NASTRAN's k must be positive), FLFACT of density ratio 1, Mach and the case's speeds,
   FLUTTER 30 PK.
 
@@ -115,6 +116,7 @@ def write_sol145(path, structure, grid, material, thickness: float, masses: Sequ
                      c1=0, c2=0)
     _aero(m, structure, grid, setup)
     m.add_eigrl(10, nd=int(setup.n_modes))
+    m.add_param("COUPMASS", [1])        # consistent masses: the built-in plate's
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     lines = [f"$ {title}: SOL 145 deck written by lco_continuation (docs/nastran.md)",
@@ -147,6 +149,7 @@ def _bulk_text(m) -> str:
                   m.flfacts, m.flutters, m.methods):
         cards += [table[i] for i in sorted(table)]
     cards += list(m.mkaeros)
+    cards += [m.params[k] for k in sorted(m.params)]
     text = "".join(f"SPOINT  {i:>8d}\n" for i in sorted(m.spoints))
     return text + "".join(print_card_16(c.repr_fields()) for c in cards)
 

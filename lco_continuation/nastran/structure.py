@@ -1,6 +1,7 @@
 """The finite-element model of a NASTRAN deck: assembly on the g-set, constraints, hinge.
 
-DOFs of the g-set: six per GRID ``(T1, T2, T3, R1, R2, R3)`` in the grid's displacement
+Element masses are consistent with PARAM,COUPMASS > 0 and lumped otherwise (NASTRAN's
+default; nastran.elements). DOFs of the g-set: six per GRID ``(T1, T2, T3, R1, R2, R3)`` in the grid's displacement
 system CD (grids in increasing id), then one per SPOINT. Element matrices
 (nastran.elements, basic axes) are turned to each grid's CD axes and assembled
 (scipy.sparse). Constraints by a transformation ``u_g = T q`` from the independent DOFs
@@ -167,6 +168,9 @@ def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
         except ValueError as e:
             raise DeckError(f"{'CQUAD4' if len(nodes) == 4 else 'CTRIA3'} {eid}: {e}") from None
         d = np.concatenate([dofs.block(g) for g in nodes])
+        if not bulk.coupled_mass:
+            M = elements.lumped_mass((sh["rho"][j] * sh["t"][j] + sh["nsm"][j])
+                                     * elements.shell_area(p), len(nodes))
         _add(Kr, Kc, Kv, d, _to_cd(bulk, index, nodes, K))
         _add(Mr, Mc, Mv, d, _to_cd(bulk, index, nodes, M))
     b = bulk.bars
@@ -180,6 +184,9 @@ def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
         except ValueError as e:
             raise DeckError(f"CBAR/CBEAM {eid}: {e}") from None
         d = np.concatenate([dofs.block(ga), dofs.block(gb)])
+        if not bulk.coupled_mass:
+            length = float(np.linalg.norm(bulk.xyz[index[gb]] - bulk.xyz[index[ga]]))
+            M = elements.lumped_mass((b["rho"][j] * b["A"][j] + b["nsm"][j]) * length, 2)
         _add(Kr, Kc, Kv, d, _to_cd(bulk, index, [ga, gb], K))
         _add(Mr, Mc, Mv, d, _to_cd(bulk, index, [ga, gb], M))
     c = bulk.conm2

@@ -40,9 +40,8 @@ def _lowest_modes(K, M, n: int) -> Tuple[np.ndarray, np.ndarray]:
     """Lowest n eigenpairs of K x = lambda M x (sparse, shift-invert about SIGMA);
     eigenvalues (n,) in (rad/s)^2, vectors (ndof, n) M-orthonormal."""
     ndof = K.shape[0]
-    if n >= ndof - 1:
-        lam, vec = sla.eigh(K.toarray(), M.toarray())
-        lam, vec = lam[:n], vec[:, :n]
+    if n >= ndof - 1 or ndof <= DENSE_DOFS:
+        lam, vec = _dense_lowest_modes(K.toarray(), M.toarray(), n)
     else:
         # a fixed starting vector: ARPACK's default is random, which makes the modes (and
         # everything downstream) differ in the last digits from run to run
@@ -56,6 +55,24 @@ def _lowest_modes(K, M, n: int) -> Tuple[np.ndarray, np.ndarray]:
     big = np.argmax(np.abs(vec), axis=0)
     vec = vec * np.sign(vec[big, np.arange(vec.shape[1])])
     return lam, vec
+
+
+#: models of at most this many DOFs are solved densely (ARPACK fails on tiny ones)
+DENSE_DOFS = 200
+
+
+def _dense_lowest_modes(K, M, n: int):
+    """Lowest n eigenpairs of K x = lambda M x, dense, by the same shift SIGMA: with
+    ``K - SIGMA M = L L^T`` the symmetric ``L^-1 M L^-T y = mu y`` has mu = 1 / (lambda -
+    SIGMA), so massless DOFs (mu = 0, lambda infinite) are allowed."""
+    L = sla.cholesky(K - SIGMA * M, lower=True)
+    Li = sla.solve_triangular(L, np.eye(K.shape[0]), lower=True)
+    mu, y = sla.eigh(Li @ M @ Li.T)
+    order = np.argsort(mu)[::-1][:n]
+    mu, y = mu[order], y[:, order]
+    if np.any(mu <= 0.0):
+        raise ValueError(f"the model has fewer than {n} DOFs with mass")
+    return SIGMA + 1.0 / mu, Li.T @ y
 
 
 def _hz(lam) -> np.ndarray:
