@@ -40,7 +40,7 @@ DECK_FAULTS = [
      ["CQUAD4 60", "GRID 999 is referenced but not defined"]),
     ("unsupported_element",
      _replace("CONM2   8001", "CROD    77      5       1       2\nCONM2   8001"),
-     ["unsupported card", "CROD 77", "line 163"]),
+     ["unsupported card", "CROD 77", "line 166"]),
     ("control_surface_without_boxes",
      _replace("AELIST  30      3000    THRU    3011", "AELIST  30      99990   THRU    99991"),
      ["AESURF 1", "AELIST 30", "box 99990"]),
