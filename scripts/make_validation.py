@@ -30,7 +30,7 @@ CASES = ROOT / "cases"
 
 
 def _case(name, **edits):
-    from lco_continuation.cases.load import _CaseLoader
+    from lco_continuation.cases.yaml_reader import _CaseLoader
     data = yaml.load((CASES / f"{name}.yaml").read_text(), Loader=_CaseLoader)
     for path, value in edits.items():
         node = data
@@ -41,7 +41,7 @@ def _case(name, **edits):
     if edits:
         data["name"] = data["name"] + "_" + "_".join(f"{k.split('__')[-1]}{v}" for k, v in edits.items()
                                                       if not isinstance(v, (dict, list)))
-    return parse_case(data)
+    return parse_case(data, str(CASES / f"{name}.yaml"))
 
 
 class Table:
@@ -122,6 +122,45 @@ def aero():
               note="" if formulation == "original" else "differs by the steady part's discretization; docs/aero.md")
         t.add(f"phase, {label}", 131.347, float(np.angle(CL, deg=True)), "deg")
     return [t]
+
+
+# --------------------------------------------------------------------------- NASTRAN decks
+def nastran_decks(runs):
+    """Two public NASTRAN decks (written out again, docs/nastran.md) against MSC Nastran's
+    f06: normal modes and flutter (tests/verification/test_nastran_decks.py)."""
+    from lco_continuation.cases.deck import imported_model
+    from lco_continuation.structure import direct_modes
+    out = []
+    for name, title, source, modes, flutter in (
+            ("nastran_swept_wing_15deg",
+             "NASTRAN deck: 15-degree swept wing (MSC Nastran PT145, NASA TN D-1824 model D), M 0.45",
+             "MSC Nastran 2020 run of test problem PT145 (pyNastran's models/aero/pt145.f06): "
+             "real eigenvalues; KE-method flutter, zero damping interpolated linearly in g between "
+             "k = 0.1429 and 0.1667 (6004 in/s); ours: p-k on the tabulated GAF, 3 modes",
+             (39.96147, 236.4137, 250.4423, 701.4011, 703.4198, 1153.105),
+             (0.0254 * 6004.2, 140.12)),
+            ("nastran_two_mode_flutter",
+             "NASTRAN deck: rigid wing on plunge and pitch springs (pyNastran 2_mode_flutter), M 0.5",
+             "MSC Nastran 2005 r2 run of pyNastran's models/aero/2_mode_flutter (0012_flutter.f06): "
+             "real eigenvalues; PKNL flutter, zero damping interpolated linearly between the "
+             "matched points at 0.4042 and 0.4222 kg/m^3; ours: p-k at 0.4068 kg/m^3",
+             (2.667090, 10.62820), (149.29, 6.22))):
+        case = _case(name)
+        _, structure, _ = imported_model(case)
+        f, _ = direct_modes(structure, 0.0, len(modes))
+        t = Table(title, source)
+        for i, ref in enumerate(modes):
+            t.add(f"f_{i + 1}", ref, float(f[i]), "Hz")
+        r = run(case, runs, ["flutter"])["flutter"]
+        pk = r["crosscheck"]
+        note = ("near-coalescence of two roots; the pitch mode's aerodynamic damping at low "
+                "density is 27 % above NASTRAN's (docs/validation.md note below)"
+                if name == "nastran_two_mode_flutter" else "")
+        t.add("flutter speed (p-k)", flutter[0], pk["speed"], "m/s")
+        t.add("flutter frequency (p-k)", flutter[1], pk["frequency_hz"], "Hz", note)
+        t.add("flutter speed (root locus, RFA)", flutter[0], r["speed"], "m/s")
+        out.append(t)
+    return out
 
 
 # --------------------------------------------------------------------------- linear wing
@@ -316,7 +355,7 @@ def main(argv=None) -> int:
     p.add_argument("--docs", default=str(ROOT / "docs"), help="where validation.md/.json go")
     args = p.parse_args(argv)
     runs = Path(args.runs)
-    tables = plates() + aero()
+    tables = plates() + aero() + nastran_decks(runs)
     lin, _ = wing_linear(runs)
     tables += lin + section(runs) + wing_lco(runs, args.quick) + wing_map(runs, args.quick)
     head = ["# Validation: ours beside the published figures", "",

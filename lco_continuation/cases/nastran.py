@@ -55,7 +55,8 @@ class NastranModel(Section):
     AERO/AEROS, CAERO1, PAERO1, AEFACT, AESURF, AELIST, SET1, SPLINE1, SPLINE2, SPLINE4;
     any other card is refused with its line (docs/nastran.md)."""
     deck: str = Field(min_length=1, description="path of the bulk-data file, relative to the case file")
-    units: NastranUnits = Field(default_factory=NastranUnits)
+    units: NastranUnits = Field(default_factory=NastranUnits,
+                                description="the deck's length and force units (SI by default)")
     hinge: Optional[NastranHinge] = Field(
         None, description="the control-surface hinge (required with the case's hinge section)")
     n_modes: PositiveInt = Field(8, description="fictitious-mass modes kept")
