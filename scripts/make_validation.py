@@ -153,9 +153,10 @@ def nastran_decks(runs):
             t.add(f"f_{i + 1}", ref, float(f[i]), "Hz")
         r = run(case, runs, ["flutter"])["flutter"]
         pk = r["crosscheck"]
-        note = ("near-coalescence of two roots; the pitch mode's aerodynamic damping at low "
-                "density is 27 % above NASTRAN's (docs/validation.md note below)"
-                if name == "nastran_two_mode_flutter" else "")
+        note = ("a near-coalescence of two roots; the pitch mode's aerodynamic damping at low "
+                "density is 27 % above NASTRAN's, not explained (docs/nastran.md)"
+                if name == "nastran_two_mode_flutter" else
+                "KE interpolated between k = 0.143 and 0.167 (quadratic: 139.7 Hz)")
         t.add("flutter speed (p-k)", flutter[0], pk["speed"], "m/s")
         t.add("flutter frequency (p-k)", flutter[1], pk["frequency_hz"], "Hz", note)
         t.add("flutter speed (root locus, RFA)", flutter[0], r["speed"], "m/s")
