@@ -59,7 +59,7 @@ from scipy.optimize import least_squares  # noqa: E402
 from lco_continuation.aero import aic_table, grid_for_case  # noqa: E402
 from lco_continuation.aero.gaf import gaf, motion_from_structure  # noqa: E402
 from lco_continuation.cases import parse_case  # noqa: E402
-from lco_continuation.cases.load import _CaseLoader  # noqa: E402
+from lco_continuation.cases.yaml_reader import _CaseLoader  # noqa: E402
 from lco_continuation.flutter.pk import pk_flutter  # noqa: E402
 from lco_continuation.model import AeroelasticModel  # noqa: E402
 from lco_continuation.stages.aero_wing import reference_semichord  # noqa: E402
