@@ -29,9 +29,10 @@ def test_exact_against_dop853_on_reference_wing(wing, speed, theta0):
     t = np.linspace(0.0, 1.0, 10001)
     ex = ExactFlow(system).propagate(x0, 1.0, t_eval=t)
     # steps bounded so that the reference does not step over a short grazing excursion
-    # (its events are sign changes between steps; the exact flow finds them regardless)
+    # (its events are sign changes between steps; the exact flow finds them regardless):
+    # at 210 m/s one excursion beyond the gap lasts 30 microseconds, so 10 microseconds
     ref = integrate_events(system, x0, 1.0, method="DOP853", rtol=1e-11,
-                           atol=1e-15 * np.abs(x0).max(), t_eval=t, max_step=2e-4)
+                           atol=1e-15 * np.abs(x0).max(), t_eval=t, max_step=1e-5)
     assert ex.switch_times.size >= 50
     assert ex.switch_times.size == ref.switch_times.size
     assert np.abs(ex.switch_times - ref.switch_times).max() < 1e-9
