@@ -1,4 +1,5 @@
-"""NASTRAN bulk data in (structure and aerodynamics of a deck).
+"""NASTRAN bulk data in (structure and aerodynamics of a deck) and SOL 145 decks out
+(:mod:`.export`).
 
 Needs pyNastran (the optional extra ``nastran``: ``pip install -e ".[nastran]"``);
 docs/nastran.md lists the cards read and the conventions.
