@@ -298,8 +298,9 @@ def read_deck(path) -> BulkData:
                 if mref is not None and mref.mid != mat.mid:
                     raise DeckError(f"PSHELL {prop.pid}: {name} differs from the other "
                                     "material; one isotropic MAT1 per shell is read")
-            if abs(float(prop.twelveIt3) - 1.0) > 1e-12 or prop.z1 not in (None, -0.5 * prop.t) \
-                    and abs(float(prop.z1) + 0.5 * float(prop.t)) > 1e-12:
+            # Z1, Z2 (stress fibres) and TS/T (transverse shear, absent in Kirchhoff
+            # plates) leave K and M unchanged
+            if abs(float(prop.twelveIt3) - 1.0) > 1e-12:
                 raise DeckError(f"PSHELL {prop.pid}: 12I/T**3 other than 1 is not read")
             if getattr(e, "zoffset", 0.0) not in (0.0, None):
                 raise DeckError(f"{e.type} {eid}: ZOFFS is not read")
