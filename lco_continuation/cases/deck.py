@@ -46,8 +46,19 @@ def imported_model(case):
         bulk = load_deck(n.deck)
     except DeckError as e:
         raise CaseError(f"nastran.deck: {e}") from None
+    named = {v for v in (n.stiffness_dmig, n.mass_dmig) if v}
+    for key, name in (("nastran.stiffness_dmig", n.stiffness_dmig), ("nastran.mass_dmig", n.mass_dmig)):
+        if name and name not in (bulk.dmig or {}):
+            raise CaseError(f"{key}: the deck has no DMIG {name!r}"
+                            + (f" (it has {', '.join(sorted(bulk.dmig))})" if bulk.dmig else ""))
+    unnamed = sorted(set(bulk.dmig or {}) - named)
+    if unnamed:
+        raise CaseError(f"nastran.deck: DMIG {unnamed[0]} is named by neither "
+                        "nastran.stiffness_dmig nor nastran.mass_dmig (a matrix is never "
+                        "ignored silently)")
     try:
-        structure = build_structure(bulk, hinge_spec(case), n.units.length_m, n.units.force_n)
+        structure = build_structure(bulk, hinge_spec(case), n.units.length_m, n.units.force_n,
+                                    n.stiffness_dmig, n.mass_dmig)
     except DeckError as e:
         text = str(e)
         if text.startswith("hinge."):               # names the hinge key itself

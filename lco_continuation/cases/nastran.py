@@ -52,13 +52,18 @@ class NastranUnits(Section):
 class NastranModel(Section):
     """A NASTRAN bulk-data deck (with its INCLUDEs): GRID, CORD2R, CQUAD4, CTRIA3,
     CBAR/CBEAM, CONM2, CMASS2, CELAS1/2, CBUSH, RBE2, MPC, SPC1, MAT1, PSHELL, PBAR, PBEAM,
-    AERO/AEROS, CAERO1, PAERO1, AEFACT, AESURF, AELIST, SET1, SPLINE1, SPLINE2, SPLINE4;
-    any other card is refused with its line (docs/nastran.md)."""
+    DMIG, AERO/AEROS, CAERO1, PAERO1, AEFACT, AESURF, AELIST, SET1, SPLINE1, SPLINE2,
+    SPLINE4; any other card is refused with its line (docs/nastran.md)."""
     deck: str = Field(min_length=1, description="path of the bulk-data file, relative to the case file")
     units: NastranUnits = Field(default_factory=NastranUnits,
                                 description="the deck's length and force units (SI by default)")
     hinge: Optional[NastranHinge] = Field(
         None, description="the control-surface hinge (required with the case's hinge section)")
+    stiffness_dmig: Optional[str] = Field(
+        None, min_length=1, description="name of a DMIG added to the g-set stiffness (as "
+        "K2GG = name): matrices exported with the grid and component of each DOF")
+    mass_dmig: Optional[str] = Field(
+        None, min_length=1, description="name of a DMIG added to the g-set mass (as M2GG = name)")
     n_modes: PositiveInt = Field(8, description="fictitious-mass modes kept")
     fictitious_mass: Optional[PositiveFloat] = Field(
         None, description="fictitious rotary inertia on the hinge rotation, kg m^2; default "

@@ -27,7 +27,7 @@ import numpy as np
 STRUCTURE_CARDS = frozenset({
     "GRID", "CORD2R", "SPOINT", "CQUAD4", "CTRIA3", "PSHELL", "MAT1", "CBAR", "PBAR",
     "CBEAM", "PBEAM", "CONM2", "CMASS2", "CELAS1", "CELAS2", "PELAS", "CBUSH", "PBUSH",
-    "RBE2", "MPC", "SPC1"})
+    "RBE2", "MPC", "SPC1", "DMIG"})
 AERO_CARDS = frozenset({
     "AERO", "AEROS", "CAERO1", "PAERO1", "AEFACT", "AESURF", "AELIST", "SET1", "SPLINE1",
     "SPLINE2", "SPLINE4"})
@@ -106,6 +106,9 @@ class BulkData:
     flfact: Dict[int, Tuple[float, ...]]
     flutter: Optional[dict]
     wtmass: float
+    #: DMIG name -> (rows (n, 2) (grid or SPOINT, component; 0 for a SPOINT), columns
+    #: (n, 2), values (n,), symmetric: only one triangle given), in the deck's units
+    dmig: Dict[str, tuple] = None
     k6rot: float = 100.0           # PARAM,K6ROT (shell drilling stiffness, nastran.elements)
     coupled_mass: bool = False     # PARAM,COUPMASS > 0: consistent element masses, else lumped
 
@@ -436,6 +439,23 @@ def read_deck(path) -> BulkData:
                 check_grid("SPC1", sid, g)
             spc1.append((str(c.components), tuple(int(g) for g in c.node_ids)))
 
+    dmig = {}
+    points = gset | set(spoints.tolist())
+    for name in sorted(m.dmig):
+        d = m.dmig[name]
+        form = int(d.matrix_form)
+        if form not in (1, 6):
+            raise DeckError(f"DMIG {name}: IFO {form} not read (1 square, 6 symmetric)")
+        if int(d.tin) not in (1, 2) or getattr(d, "Complex", None) is not None and \
+                any(v not in (None, 0.0) for v in (d.Complex or [])):
+            raise DeckError(f"DMIG {name}: complex terms are not read")
+        rows = np.array([[int(g), int(c)] for g, c in d.GCi], int).reshape(-1, 2)
+        cols = np.array([[int(g), int(c)] for g, c in d.GCj], int).reshape(-1, 2)
+        for g in set(rows[:, 0].tolist()) | set(cols[:, 0].tolist()):
+            if g not in points:
+                raise DeckError(f"DMIG {name}: GRID {g} is referenced but not defined")
+        dmig[str(name)] = (_ro(rows), _ro(cols), _ro(np.asarray(d.Real, float)), form == 6)
+
     # aerodynamics -------------------------------------------------------------------
     refc, symxz = None, 0
     for card, a in (("AEROS", m.aeros), ("AERO", m.aero)):
@@ -535,7 +555,8 @@ def read_deck(path) -> BulkData:
         bushes=_freeze(_arrays(bushes, nodes=int)), rbe2=tuple(rbe2), mpc=tuple(mpc),
         spc1=tuple(spc1), refc=refc, symxz=symxz, caeros=tuple(caeros), control_surface=control,
         splines=tuple(splines), mach_k=(tuple(sorted(set(machs))), tuple(sorted(set(ks)))),
-        flfact=flfact, flutter=flutter, wtmass=wtmass, k6rot=k6rot, coupled_mass=coupled)
+        flfact=flfact, flutter=flutter, wtmass=wtmass, dmig=dmig, k6rot=k6rot,
+        coupled_mass=coupled)
 
 
 def _divisions(c) -> Tuple[int, int]:

@@ -151,7 +151,8 @@ def _bulk_text(m) -> str:
     cards += list(m.mkaeros)
     cards += [m.params[k] for k in sorted(m.params)]
     text = "".join(f"SPOINT  {i:>8d}\n" for i in sorted(m.spoints))
-    return text + "".join(print_card_16(c.repr_fields()) for c in cards)
+    text += "".join(print_card_16(c.repr_fields()) for c in cards)
+    return text + "".join(m.dmig[k].write_card(size=16, is_double=True) for k in sorted(m.dmig))
 
 
 def _actuator_weights(structure) -> np.ndarray:

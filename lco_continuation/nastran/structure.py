@@ -1,6 +1,7 @@
 """The finite-element model of a NASTRAN deck: assembly on the g-set, constraints, hinge.
 
-Element masses are consistent with PARAM,COUPMASS > 0 and lumped otherwise (NASTRAN's
+DMIG matrices named by the case are added on the g-set (K2GG, M2GG). Element masses are
+consistent with PARAM,COUPMASS > 0 and lumped otherwise (NASTRAN's
 default; nastran.elements). DOFs of the g-set: six per GRID ``(T1, T2, T3, R1, R2, R3)`` in the grid's displacement
 system CD (grids in increasing id), then one per SPOINT. Element matrices
 (nastran.elements, basic axes) are turned to each grid's CD axes and assembled
@@ -153,8 +154,24 @@ def _to_cd(bulk: BulkData, index, grids, mat):
     return T.T @ mat @ T
 
 
-def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
-    """(K_g, M_g) CSR on the g-set; ``skip_spring`` a CELAS/CBUSH id left out."""
+def _add_dmig(bulk: BulkData, dofs: "_Dofs", name: str, rows, cols, vals):
+    """The entries of DMIG ``name`` into the COO lists (both triangles of a symmetric one)."""
+    if name not in (bulk.dmig or {}):
+        raise DeckError(f"DMIG {name}: not in the deck")
+    r, c, v, symmetric = bulk.dmig[name]
+    i = np.array([dofs.of(int(g), int(k), f"DMIG {name}") for g, k in r], int)
+    j = np.array([dofs.of(int(g), int(k), f"DMIG {name}") for g, k in c], int)
+    rows.append(i); cols.append(j); vals.append(np.asarray(v, float))
+    if symmetric:
+        off = i != j
+        rows.append(j[off]); cols.append(i[off]); vals.append(np.asarray(v, float)[off])
+
+
+def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None,
+               stiffness_dmig: Optional[str] = None, mass_dmig: Optional[str] = None):
+    """(K_g, M_g) CSR on the g-set; ``skip_spring`` a CELAS/CBUSH id left out; the DMIG
+    matrices named ``stiffness_dmig`` and ``mass_dmig`` added (as NASTRAN's K2GG, M2GG;
+    PARAM,WTMASS does not scale them)."""
     dofs = _Dofs(bulk)
     index = dofs.grid
     Kr, Kc, Kv, Mr, Mc, Mv = [], [], [], [], [], []
@@ -217,6 +234,11 @@ def assemble_g(bulk: BulkData, skip_spring: Optional[int] = None):
             kk = np.block([[k, -k], [-k, k]])
             d = np.concatenate([dofs.block(ga), dofs.block(gb)])
             _add(Kr, Kc, Kv, d, _to_cd(bulk, index, [ga, gb], kk))
+
+    if stiffness_dmig:
+        _add_dmig(bulk, dofs, stiffness_dmig, Kr, Kc, Kv)
+    if mass_dmig:
+        _add_dmig(bulk, dofs, mass_dmig, Mr, Mc, Mv)
 
     def mat(r, cc, v):
         if not r:
@@ -372,13 +394,15 @@ def _unit_scale(dofs: _Dofs, length_unit: float) -> np.ndarray:
 
 
 def build_structure(bulk: BulkData, hinge: Optional[HingeSpec], length_unit: float = 1.0,
-                    force_unit: float = 1.0) -> NastranStructure:
+                    force_unit: float = 1.0, stiffness_dmig: Optional[str] = None,
+                    mass_dmig: Optional[str] = None) -> NastranStructure:
     """Assemble and constrain a deck's structure with ``hinge`` (None: no hinge), in SI
-    from the deck's ``length_unit`` (m) and ``force_unit`` (N) (module docstring)."""
+    from the deck's ``length_unit`` (m) and ``force_unit`` (N) (module docstring), with
+    the DMIG stiffness and mass matrices of those names added."""
     skip = None
     if hinge is not None and hinge.element is not None:
         skip = int(hinge.element)
-    Kg, Mg, dofs = assemble_g(bulk, skip)
+    Kg, Mg, dofs = assemble_g(bulk, skip, stiffness_dmig, mass_dmig)
     T, free = constraint_transform(bulk, dofs)
     if T.shape[1] == 0:
         raise DeckError(f"{bulk.path}: every degree of freedom is constrained")
