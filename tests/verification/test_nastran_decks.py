@@ -88,7 +88,7 @@ def test_two_mode_flutter_speed_within_3_percent(two_mode_flutter):
                    "against MSC Nastran's 6.22 Hz (-7.5 %): the crossing is a near-coalescence "
                    "of the 5.8 and 6.2 Hz roots, and the pitch mode's aerodynamic damping at "
                    "low density is 27 % larger than NASTRAN's (g = -0.0066 against -0.0052 at "
-                   "0.0179 kg/m^3, 152.4 m/s), a gap not yet explained (docs/validation.md)")
+                   "0.0179 kg/m^3, 152.4 m/s), a gap not yet explained (docs/nastran.md)")
 def test_two_mode_flutter_frequency_within_3_percent(two_mode_flutter):
     _, f = TWO_MODE_FLUTTER
     assert two_mode_flutter["crosscheck"]["frequency_hz"] == pytest.approx(f, rel=0.03)
