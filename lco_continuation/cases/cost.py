@@ -35,14 +35,16 @@ def _deck_size(case):
 
 
 def _fe_dofs(case) -> float:
-    """Plate DOFs (w, theta_x, theta_y per node) of the structured mesh, with the hinge
-    line's duplicated nodes; a deck's g-set DOFs (six per GRID, one per SPOINT)."""
+    """Free plate DOFs of the structured mesh (structure.mesh.mesh_dofs, counted without
+    building it); a deck's g-set DOFs (six per GRID, one per SPOINT)."""
     if case.nastran is not None:
         return _deck_size(case)[0]
     if case.structure is None:
         return 3.0
+    from ..geometry import WingGeometry
+    from ..structure.mesh import mesh_dofs
     m = case.structure.mesh
-    return 3.0 * (m.chordwise + 1) * (m.spanwise + 2)
+    return float(mesh_dofs(WingGeometry.from_spec(case.structure), m.chordwise, m.spanwise))
 
 
 def _aero_boxes(case) -> float:

@@ -22,7 +22,7 @@ from lco_continuation.cases import load_case
 from lco_continuation.flutter import flutter_crossings
 from lco_continuation.hb.tracing import TraceOptions, trace_branches, trace_in_parameter
 from lco_continuation.model import AeroelasticModel
-from lco_continuation.stages.branches import DEFAULT_HARMONICS
+from lco_continuation.hb import DEFAULT_HARMONICS
 
 SPEEDS = np.arange(2.0, 26.01, 0.25)
 
@@ -95,8 +95,8 @@ def _to_section(model, hinge, U, y, x0, f, T):
 
 
 def _sample(br, k=4):
-    shot = np.nonzero(br.shooting_converged)[0]
-    return shot[np.linspace(0, shot.size - 1, min(k, shot.size)).astype(int)]
+    exact = np.nonzero(br.has_exact_orbit)[0]
+    return exact[np.linspace(0, exact.size - 1, min(k, exact.size)).astype(int)]
 
 
 def test_every_family_traced(traced):
@@ -104,7 +104,7 @@ def test_every_family_traced(traced):
     assert len(brs) >= 2
     for b in brs:
         assert b.completed, b.reason
-        assert np.mean(b.shooting_converged) > 0.9
+        assert np.mean(b.has_exact_orbit) > 0.9
 
 
 def test_points_are_periodic_orbits_of_the_exported_model(traced):
@@ -164,7 +164,7 @@ def test_stability_against_fd_monodromy_and_perturbed_orbits(traced):
 def test_harmonic_convergence_at_the_default_h(traced):
     _, _, hinge, brs, _ = traced
     for b in brs:
-        ok = b.shooting_converged
+        ok = b.has_exact_orbit
         rel = np.abs(b.hb_theta_peak[ok] - b.theta_peak[ok]) / b.theta_peak[ok]
         assert np.max(rel) < 0.01, (b.id, np.max(rel))
 
@@ -212,6 +212,7 @@ def _monotone_pieces(x, y):
     return out
 
 
+@pytest.mark.slow
 def test_freeplay_invariance_of_whole_branches(traced):
     """Pure free-play is homogeneous in delta (docs/nonlinear.md, free-play
     modelling facts): branches traced for delta and 2 delta give the same exact-orbit
@@ -286,6 +287,7 @@ def _at(x, y, x0):
     return [float(np.interp(x0, xs, ys)) for xs, ys in _monotone_pieces(x, y) if xs[0] <= x0 <= xs[-1]]
 
 
+@pytest.mark.slow
 def test_continuation_in_hinge_stiffness_and_ratio(traced):
     """Branches in K_theta and in the stiffness ratio a at a fixed speed U, seeded from
     the speed branches at U: at another value of the parameter (K = 1.5 K_case; a =
@@ -314,7 +316,7 @@ def test_continuation_in_hinge_stiffness_and_ratio(traced):
                 assert min(abs(fk - f) / f for f in freqs) < 5e-3, (par, fk, freqs)
                 met += 1
             val0 = hinge.parameters[par]
-            far = np.flatnonzero(b.shooting_converged & (np.abs(x - val0) > 0.2 * max(abs(val0), 0.1)))
+            far = np.flatnonzero(b.has_exact_orbit & (np.abs(x - val0) > 0.2 * max(abs(val0), 0.1)))
             assert far.size
             i = far[far.size // 2]
             h = hinge.with_parameters(**{par: float(x[i])})
@@ -335,7 +337,8 @@ def test_a_branch_ends_at_a_speed_window_where_the_model_is_not_valid(traced):
     brw, _ = trace_branches(model, hinge, SPEEDS,
                             TraceOptions(harmonics=DEFAULT_HARMONICS, invalid_speeds=((lo, hi),)), df=df)
     assert all(not np.any((x.speed >= lo) & (x.speed <= hi)) for x in brw)
-    ended = [x for x in brw if "entered the speed window" in x.status]
+    ended = [x for x in brw if x.entered_invalid_window]
+    assert all("entered the speed window" in x.status for x in ended)
     assert ended
     # outside the window the same balance: its theta_peak at the piece's speeds on some
     # monotone piece of the same family's branch traced without the window (linear
@@ -349,3 +352,27 @@ def test_a_branch_ends_at_a_speed_window_where_the_model_is_not_valid(traced):
                 assert min(abs(pk - v) / pk for v in vals) < 5e-3, U
                 checked += 1
     assert checked >= 3
+
+
+def test_lowest_speed_combines_the_three_estimates(traced):
+    """hb.lowest_speed on the section's branches: the best IPOPT result is the lowest
+    located fold (two algorithms on the same equations, 1e-8), Tang's rule lies below it
+    within 3 % (as above), no window warning without invalid speeds, and one in
+    ``section()`` and the branches' ``ends`` when a branch ends at such a window."""
+    from lco_continuation.hb.lowest_speed import lowest_lco_speed
+    model, _, hinge, brs, df = traced
+    found = lowest_lco_speed(model, hinge, brs, df, SPEEDS)
+    assert found.optimisation["success"] and found.continuation_fold is not None
+    assert found.optimisation["speed"] == pytest.approx(found.continuation_fold[0], rel=1e-8)
+    assert 0 < (found.optimisation["speed"] - found.tang_rule[0]) / found.optimisation["speed"] < 0.03
+    assert found.invalid_window_warning is None and "artefact_warning" not in found.section()
+    assert found.message().startswith("lowest LCO speed: IPOPT")
+    assert found.section()["continuation_fold"] == {"speed": found.continuation_fold[0],
+                                                     "branch": found.continuation_fold[1]}
+    b = max(brs, key=len)
+    lo, hi = np.percentile(b.speed, [40, 60])
+    brw, _ = trace_branches(model, hinge, SPEEDS, TraceOptions(harmonics=DEFAULT_HARMONICS, floquet=False,
+                                                               invalid_speeds=((lo, hi),)), df=df)
+    assert any("invalid_speed_window" in x.section()["ends"] for x in brw)
+    warned = lowest_lco_speed(model, hinge, brw, df, SPEEDS, invalid_speeds=((lo, hi),))
+    assert warned.invalid_window_warning and "artefact_warning" in warned.section()

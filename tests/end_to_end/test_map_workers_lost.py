@@ -15,15 +15,18 @@ import yaml
 
 from lco_continuation.stages.map_rows import NO_WORKER_TIMEOUT
 
+#: the slow tier (`-m "not slow"` leaves it out): kills a Dask worker in the middle of a map (about 20 s)
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", OMP_NUM_THREADS="1")
 N_ROWS = 19
 
 
 def _case(tmp_path) -> Path:
-    from lco_continuation.cases.yaml_reader import _CaseLoader
-    data = yaml.load((ROOT / "cases" / "conner1997_typical_section.yaml").read_text(),
-                     Loader=_CaseLoader)
+    from lco_continuation.cases.yaml_reader import read_yaml
+    path = ROOT / "cases" / "conner1997_typical_section.yaml"
+    data = read_yaml(path.read_text(), str(path))
     data.update(name="workers_lost", simulate=[],
                 rfa={"method": "minimum_state", "n_lags": 4, "optimize_lags": False},
                 flutter={"hinge_sweep": {"start": 0.1, "stop": 10.0, "count": 3}},
@@ -60,7 +63,6 @@ def _kill(p):
     p.wait(timeout=30)
 
 
-@pytest.mark.slow
 def test_only_worker_killed_mid_map_then_rerun_equals_serial(tmp_path):
     from distributed import Client, LocalCluster
     case = _case(tmp_path)
