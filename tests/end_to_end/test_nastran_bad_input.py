@@ -10,6 +10,9 @@ from pathlib import Path
 import pytest
 import yaml
 
+#: about a minute of subprocesses: with the command's other end-to-end runs
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[2]
 DECK = ROOT / "cases" / "nastran" / "plate_flap.bdf"
 
