@@ -6,15 +6,11 @@ structure.npz, the modes reaching the boxes through the deck's splines
 ``aero.b_ref`` or half the deck's AERO/AEROS reference chord."""
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from ..aero import aic_table
-from ..aero.gaf import gaf
 from ..cases.deck import imported_model, reference_semichord
 from ..nastran import spline_motion
-from ..plotting.aero import plot_grid_normalwash
+from .aero_wing import tabulate
 
 
 def run(ctx) -> dict:
@@ -28,32 +24,13 @@ def run(ctx) -> dict:
     if modes.shape[0] != structure.ndof:
         raise StageFailure(f"aero: structure.npz modes have {modes.shape[0]} DOFs, the "
                            f"deck's structure {structure.ndof}: rerun the modes stage")
-    b_ref = reference_semichord(case, bulk)
-    k = np.asarray(a.reduced_frequencies, float)
-    mach = float(case.flight.mach)
-    t0 = time.perf_counter()
-    table = aic_table(grid.corners, mach, k, b_ref, method=a.method,
-                      integration=a.integration, symmetry=a.symmetry,
-                      near_field_strips=a.near_field_strips)
-    t_aic = time.perf_counter() - t0
     motion = spline_motion(bulk, structure, grid, modes)
     labels = tuple(f"ξ{i + 1}" for i in range(motion.n_modes))
-    result = gaf(table, motion, grid.areas, labels=labels)
-    ctx.out.save_npz("aero.npz", mach=np.float64(mach), b_ref=np.float64(b_ref), k=k,
-                     panel_corners=grid.corners, aic=table.aic, method=np.str_(a.method),
-                     panel_part=grid.part, areas=grid.areas,
-                     integration=np.str_(a.integration), symmetry=np.str_(a.symmetry))
-    ctx.out.update_npz("model.npz", k=k, Q=result.Q, b_ref=np.float64(b_ref),
-                       density=np.float64(case.flight.density), mach=np.float64(mach))
-    nshow = min(4, motion.n_modes)
-    kshow = float(k[min(len(k) - 1, np.searchsorted(k, 0.5))])
-    ctx.out.savefig("aero_grid.png", plot_grid_normalwash(grid, motion, kshow, b_ref,
-                                                          range(nshow), labels))
-    ctx.out.savefig("aero_gaf.png", result.plot())
+    table, t_aic = tabulate(ctx, grid, reference_semichord(case, bulk), motion, labels)
     out = table.summary()
     out.update(n_modes=int(motion.n_modes), n_panels=int(grid.n),
                n_caero1=len(bulk.caeros), n_splines=len(bulk.splines),
                n_control_surface_panels=int(np.sum(grid.part == 1)))
-    ctx.log(f"[aero] {a.method} on the deck's {grid.n} boxes ({a.symmetry}), {k.size} reduced "
+    ctx.log(f"[aero] {a.method} on the deck's {grid.n} boxes ({a.symmetry}), {len(a.reduced_frequencies)} reduced "
             f"frequencies in {t_aic:.2f} s")
     return out

@@ -36,6 +36,32 @@ def _mode_labels(structure, modes):
     return tuple(f"ξ{i + 1} (FM: {c.label})" for i, c in enumerate(chars))
 
 
+def tabulate(ctx, grid, b_ref: float, motion, labels):
+    """The AIC table of ``grid`` at the case's reduced frequencies and the GAF of the
+    modes' ``motion`` on it; writes aero.npz, the aerodynamics of model.npz, aero_grid.png
+    and aero_gaf.png. Returns (the AIC table, seconds it took)."""
+    a = ctx.case.aero
+    k = np.asarray(a.reduced_frequencies, float)
+    mach = float(ctx.case.flight.mach)
+    t0 = time.perf_counter()
+    table = aic_table(grid.corners, mach, k, b_ref, method=a.method,
+                      integration=a.integration, symmetry=a.symmetry,
+                      near_field_strips=a.near_field_strips)
+    t_aic = time.perf_counter() - t0
+    result = gaf(table, motion, grid.areas, labels=labels)
+    ctx.out.save_npz("aero.npz", mach=np.float64(mach), b_ref=np.float64(b_ref), k=k,
+                     panel_corners=grid.corners, aic=table.aic, method=np.str_(a.method),
+                     panel_part=grid.part, areas=grid.areas,
+                     integration=np.str_(a.integration), symmetry=np.str_(a.symmetry))
+    ctx.out.update_npz("model.npz", k=k, Q=result.Q, b_ref=np.float64(b_ref),
+                       density=np.float64(ctx.case.flight.density), mach=np.float64(mach))
+    kshow = float(k[min(len(k) - 1, np.searchsorted(k, 0.5))])
+    ctx.out.savefig("aero_grid.png", plot_grid_normalwash(grid, motion, kshow, b_ref,
+                                                          range(min(4, motion.n_modes)), labels))
+    ctx.out.savefig("aero_gaf.png", result.plot())
+    return table, t_aic
+
+
 def run(ctx) -> dict:
     from ..structure import build_structure
     case = ctx.case
@@ -50,31 +76,11 @@ def run(ctx) -> dict:
         raise StageFailure(f"aero: structure.npz modes have {modes.shape[0]} DOFs, the "
                            f"case's structure {structure.ndof}: rerun the modes stage")
     grid = grid_for_case(case)
-    b_ref = reference_semichord(case)
-    k = np.asarray(a.reduced_frequencies, float)
-    mach = float(case.flight.mach)
-    t0 = time.perf_counter()
-    table = aic_table(grid.corners, mach, k, b_ref, method=a.method,
-                      integration=a.integration, symmetry=a.symmetry,
-                      near_field_strips=a.near_field_strips)
-    t_aic = time.perf_counter() - t0
     motion = motion_from_structure(structure, grid, modes)
-    labels = _mode_labels(structure, modes)
-    result = gaf(table, motion, grid.areas, labels=labels)
-    ctx.out.save_npz("aero.npz", mach=np.float64(mach), b_ref=np.float64(b_ref), k=k,
-                     panel_corners=grid.corners, aic=table.aic, method=np.str_(a.method),
-                     panel_part=grid.part, areas=grid.areas,
-                     integration=np.str_(a.integration), symmetry=np.str_(a.symmetry))
-    ctx.out.update_npz("model.npz", k=k, Q=result.Q, b_ref=np.float64(b_ref),
-                       density=np.float64(case.flight.density), mach=np.float64(mach))
-    nshow = min(4, motion.n_modes)
-    kshow = float(k[min(len(k) - 1, np.searchsorted(k, 0.5))])
-    ctx.out.savefig("aero_grid.png", plot_grid_normalwash(grid, motion, kshow, b_ref,
-                                                          range(nshow), labels))
-    ctx.out.savefig("aero_gaf.png", result.plot())
+    table, t_aic = tabulate(ctx, grid, reference_semichord(case), motion, _mode_labels(structure, modes))
     out = table.summary()
     out.update(n_modes=int(motion.n_modes), n_chordwise=int(grid.n_rows),
                n_spanwise=int(grid.n_strips), n_control_surface_panels=int(np.sum(grid.part == 1)))
-    ctx.log(f"[aero] {a.method} on {grid.n} boxes ({a.symmetry}), {k.size} reduced "
+    ctx.log(f"[aero] {a.method} on {grid.n} boxes ({a.symmetry}), {len(a.reduced_frequencies)} reduced "
             f"frequencies in {t_aic:.2f} s; {out['kernel_evaluations']} kernel evaluations")
     return out
