@@ -29,8 +29,8 @@ def plot_mode_shapes(structure, shapes, frequencies_hz, labels=None, n: int = 6,
     g = structure.geometry
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.0 * rows), squeeze=False)
     fig.subplots_adjust(hspace=0.45, wspace=0.3, left=0.06, right=0.86, top=0.88, bottom=0.08)
-    nodes = structure.nodes
-    tri = mtri.Triangulation(nodes[:, 1], nodes[:, 0], structure.elements)
+    nodes = structure.mesh.nodes
+    tri = mtri.Triangulation(nodes[:, 1], nodes[:, 0], structure.mesh.triangles)
     levels = np.linspace(-1.0, 1.0, 21)
     for i, ax in enumerate(axes.ravel()):
         if i >= n:

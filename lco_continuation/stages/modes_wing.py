@@ -70,7 +70,7 @@ def run(ctx) -> dict:
                   hinge_vector=s.hinge_vector, hinge_stiffness=np.float64(K_case),
                   modes=basis.Phi, fm_frequencies_hz=basis.fm_frequencies_hz,
                   fictitious_mass=np.float64(basis.fictitious_mass),
-                  nodes=s.nodes, elements=s.elements, element_part=s.element_part,
+                  nodes=s.mesh.nodes, elements=s.mesh.triangles, element_part=s.mesh.part,
                   dof_map=s.dof_map, hinge_dofs=s.hinge_dofs, hinge_pairs=s.mesh.hinge_pairs,
                   hinge_axis=s.hinge_axis, hinge_inertia=np.float64(s.hinge_inertia))
     ctx.out.save_npz("structure.npz", **arrays)
@@ -82,7 +82,7 @@ def run(ctx) -> dict:
         "fm_error_percent": 100.0 * (f_fm / np.where(f_direct > 0, f_direct, 1.0) - 1.0),
         "mode_characters": [c.as_dict() for c in chars],
         "fm_spoiled_mode": n if s.has_hinge else None,
-        "ndof": s.ndof, "n_elements": int(s.elements.shape[0]),
+        "ndof": s.ndof, "n_elements": int(s.mesh.triangles.shape[0]),
         "damping_ratio": float(spec.damping_ratio),
     }
     labels = [c.label for c in chars]

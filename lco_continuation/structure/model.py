@@ -67,22 +67,6 @@ class StructuralModel:
     flap_rotation: np.ndarray
     hinge_inertia: float
 
-    # -- mesh views --------------------------------------------------------------------
-    @property
-    def nodes(self) -> np.ndarray:
-        """Node coordinates (nn, 2), m."""
-        return self.mesh.nodes
-
-    @property
-    def elements(self) -> np.ndarray:
-        """Triangles (ne, 3), node indices."""
-        return self.mesh.triangles
-
-    @property
-    def element_part(self) -> np.ndarray:
-        """(ne,) 0 = wing, 1 = control surface."""
-        return self.mesh.part
-
     @property
     def ndof(self) -> int:
         return self.K0.shape[0]

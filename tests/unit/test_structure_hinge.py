@@ -90,7 +90,7 @@ def test_continuity_along_the_hinge(wing):
     rel = u[b, 1:] @ e - u[a, 1:] @ e                                    # rotation about it
     assert np.allclose(rel, q[wing.hinge_dofs])
     # theta: the mean relative rotation over the actuator fitting (psi linear between nodes)
-    y_h = wing.nodes[b, 1]
+    y_h = wing.mesh.nodes[b, 1]
     width = 0.2 * (y_h[-1] - y_h[0])
     ys = np.linspace(y_h[0], y_h[0] + width, 20001)
     psi = np.interp(ys, y_h, rel)
@@ -105,7 +105,7 @@ def test_interpolation_reproduces_plunge_pitch_and_quadratics(wing):
     x = g.x_le(y) + rng.uniform(0.0, 1.0, 50) * g.chord(y)
     part = g.on_control_surface(x, y).astype(int)
     pts = np.column_stack([x, y])
-    nodes = wing.nodes
+    nodes = wing.mesh.nodes
     Hw, Hx, Hy = _interpolation_full(wing.mesh, pts, part)
     fields = [(lambda x, y: 0.3 + 0 * x, lambda x, y: 0 * x, lambda x, y: 0 * x),     # plunge
               (lambda x, y: -0.2 * (x - 0.1), lambda x, y: -0.2 + 0 * x, lambda x, y: 0 * x),  # pitch
