@@ -820,7 +820,7 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
             log(f"branch {lco.id} ({lco.family}, H = {lco.harmonics}): {len(lco)} points, {lco.status}")
             out.append(lco)
         elif all(options.invalid_window(U) is not None for U in fam.speed):
-            log(f"[branches] DF {fam.id} ({fam.mode}) lies wholly in the speed windows where the model "
+            log(f"DF {fam.id} ({fam.mode}) lies wholly in the speed windows where the model "
                 f"is not valid ({', '.join(f'{lo:.2f}-{hi:.2f}' for lo, hi in options.invalid_speeds)} m/s): no branch")
     return out, df
 
@@ -940,7 +940,7 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
         err = hb_error(cand)
         record.append({"harmonics": int(H), "branch_error": err if np.isfinite(err) else None,
                        "points": len(cand), "exact_orbits": int(np.sum(cand.has_exact_orbit))})
-        log(f"[branches] {cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
+        log(f"{cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
             f"exact orbits' over {int(np.sum(cand.has_exact_orbit))} of {len(cand)} points")
         cands.append((err if np.isfinite(err) else -1.0, cand))
         if not np.isfinite(err) or err <= branch_tol:

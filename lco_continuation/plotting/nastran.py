@@ -49,7 +49,8 @@ def plot_grid_deflections(xyz, w, frequencies_hz, n: int = 6, title: str = ""):
     n = min(n, w.shape[1])
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False,
+                             layout="constrained")
     for i in range(rows * cols):
         ax = axes.flat[i]
         if i >= n:

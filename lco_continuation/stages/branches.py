@@ -71,13 +71,15 @@ def _trace(ctx, model, hinge, speeds, df, opts):
     hinge parameter, continued from them in that parameter: (speed branches, branches)."""
     from ..hb.tracing import trace_branches, trace_in_parameter
     cfg = ctx.case.branches
+    def log(text):
+        ctx.log(f"[branches] {text}")
     ctx.note(f"harmonic balance: {len(df.families)} describing-function families to trace")
-    in_speed, _ = trace_branches(model, hinge, speeds, opts, df=df, log=ctx.log)
+    in_speed, _ = trace_branches(model, hinge, speeds, opts, df=df, log=log)
     if cfg.parameter == "speed":
         return in_speed, in_speed
     U = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
     return in_speed, trace_in_parameter(model, hinge, in_speed, cfg.parameter, U,
-                                        _parameter_range(ctx.case), opts, log=ctx.log)
+                                        _parameter_range(ctx.case), opts, log=log)
 
 
 def run(ctx) -> list:

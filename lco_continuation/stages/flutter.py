@@ -29,9 +29,11 @@ def run(ctx) -> dict:
     if res.speed is None:
         ctx.log(f"[flutter] {out['reason']} ({elapsed:.1f} s)")
     else:
-        cc = out["crosscheck"]
+        cc = out["crosscheck"] or {}
+        pk = (f"p-k: {cc['speed']:.3f} m/s, {cc['frequency_hz']:.3f} Hz"
+              if cc.get("speed") is not None else f"p-k: {cc.get('reason') or 'no crossing'}")
         ctx.log(f"[flutter] {res.speed:.3f} m/s, {res.frequency_hz:.3f} Hz ({res.flutter.mode}); "
-                f"p-k: {cc['speed']}, {cc['frequency_hz']} ({elapsed:.1f} s)")
+                f"{pk} ({elapsed:.1f} s)")
     return out
 
 
