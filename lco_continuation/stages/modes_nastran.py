@@ -22,8 +22,7 @@ import scipy.sparse as sp
 from ..cases.deck import imported_model
 from ..plotting.nastran import plot_grid_deflections, plot_imported_model
 from ..structure import direct_modes, fictitious_mass_modes
-from ..structure.sweep import hinge_stiffness_sweep
-from .modes_wing import _csr, modal_damping
+from .modes_wing import _csr, basis_section, modal_damping, sweep_section
 
 
 def element_edges(bulk, structure) -> np.ndarray:
@@ -59,33 +58,20 @@ def run(ctx) -> dict:
     ctx.out.save_npz("structure.npz", **arrays)
     ctx.out.update_npz("model.npz", GM=basis.GM, GC=GC, GK0=basis.GK0, hinge_row=basis.hinge_row)
 
-    section = {
-        "frequencies_hz": f_fm, "direct_frequencies_hz": f_direct, "n_modes": n,
-        "hinge_stiffness": K_case,
-        "fm_error_percent": 100.0 * (f_fm / np.where(f_direct > 0, f_direct, 1.0) - 1.0),
-        "fm_spoiled_mode": n if s.has_hinge else None,
-        "ndof": s.ndof, "n_grids": int(s.grid_ids.size),
+    section = basis_section(s, basis, K_case, f_fm, f_direct, spec.damping_ratio)
+    section.update({
+        "n_grids": int(s.grid_ids.size),
         "n_elements": int(bulk.shells["eid"].size + bulk.bars["eid"].size),
-        "damping_ratio": float(spec.damping_ratio),
         "deck": spec.deck, "deck_files": list(bulk.files),
-        "units": {"length_m": spec.units.length_m, "force_n": spec.units.force_n},
-    }
+        "units": {"length_m": spec.units.length_m, "force_n": spec.units.force_n}})
     if s.has_hinge:
-        sweep = hinge_stiffness_sweep(basis, np.geomspace(1.0, 1e4, 121), n_track=min(4, n))
-        sweep_d = sweep.as_dict()
+        section.update(sweep_section(ctx, s, basis, K_case))
         section.update({
-            "fictitious_mass": basis.fictitious_mass, "hinge_inertia": s.hinge_inertia,
             "hinge_element": s.hinge_element,
-            "fm_base_frequencies_hz": basis.fm_frequencies_hz,
-            "flap_mode_switches": sweep_d["flap_mode_switches"],
-            "stiffness_sweep": {"stiffness": sweep.stiffness,
-                                "frequencies_hz": sweep.frequencies_hz[:, :min(6, n)],
-                                "flap_mode": sweep_d["flap_mode"]},
             "note": f"the highest fictitious-mass mode ({n}) is spoiled by the fictitious mass "
                     "(not a physical mode); keep it in the basis",
             "hinge_angle": "theta = hinge_vector . q: the hinge element's relative rotation "
                            "(CELAS: u(G1, C1) - u(G2, C2)), rad"})
-        ctx.out.savefig("modes_vs_stiffness.png", sweep.plot(case_stiffness=K_case))
     else:
         section["note"] = ("no hinge: hinge_row is zero and the basis is the structure's "
                            "normal modes (fictitious mass not used)")

@@ -49,6 +49,35 @@ def modal_damping(basis, K_theta: float, zeta: float) -> np.ndarray:
     return GMV @ np.diag(2.0 * zeta * 2.0 * np.pi * f) @ GMV.T
 
 
+def basis_section(s, basis, K_case: float, f_fm, f_direct, damping_ratio: float) -> dict:
+    """The results.json ``modes`` entries every structure gives: frequencies of the
+    fictitious-mass basis and of the full model at the case's hinge stiffness, their
+    differences, the spoiled mode, the DOFs and the damping ratio."""
+    n = basis.n_modes
+    return {
+        "frequencies_hz": f_fm, "direct_frequencies_hz": f_direct, "n_modes": n,
+        "hinge_stiffness": K_case,
+        "fm_error_percent": 100.0 * (f_fm / np.where(f_direct > 0, f_direct, 1.0) - 1.0),
+        "fm_spoiled_mode": n if s.has_hinge else None,
+        "ndof": s.ndof, "damping_ratio": float(damping_ratio),
+    }
+
+
+def sweep_section(ctx, s, basis, K_case: float) -> dict:
+    """The hinge-stiffness sweep of the basis (modes_vs_stiffness.png) and the entries of
+    a structure with a hinge: fictitious mass, hinge inertia, the flap mode's switches."""
+    n = basis.n_modes
+    sweep = hinge_stiffness_sweep(basis, np.geomspace(1.0, 1e4, 121), n_track=min(4, n))
+    sweep_d = sweep.as_dict()
+    ctx.out.savefig("modes_vs_stiffness.png", sweep.plot(case_stiffness=K_case))
+    return {"fictitious_mass": basis.fictitious_mass, "hinge_inertia": s.hinge_inertia,
+            "fm_base_frequencies_hz": basis.fm_frequencies_hz,
+            "flap_mode_switches": sweep_d["flap_mode_switches"],
+            "stiffness_sweep": {"stiffness": sweep.stiffness,
+                                "frequencies_hz": sweep.frequencies_hz[:, :min(6, n)],
+                                "flap_mode": sweep_d["flap_mode"]}}
+
+
 def run(ctx) -> dict:
     case = ctx.case
     spec = case.structure
@@ -76,33 +105,19 @@ def run(ctx) -> dict:
     ctx.out.save_npz("structure.npz", **arrays)
     ctx.out.update_npz("model.npz", GM=basis.GM, GC=GC, GK0=basis.GK0, hinge_row=basis.hinge_row)
 
-    section = {
-        "frequencies_hz": f_fm, "direct_frequencies_hz": f_direct, "n_modes": n,
-        "hinge_stiffness": K_case,
-        "fm_error_percent": 100.0 * (f_fm / np.where(f_direct > 0, f_direct, 1.0) - 1.0),
-        "mode_characters": [c.as_dict() for c in chars],
-        "fm_spoiled_mode": n if s.has_hinge else None,
-        "ndof": s.ndof, "n_elements": int(s.mesh.triangles.shape[0]),
-        "damping_ratio": float(spec.damping_ratio),
-    }
+    section = basis_section(s, basis, K_case, f_fm, f_direct, spec.damping_ratio)
+    section.update({"mode_characters": [c.as_dict() for c in chars],
+                    "n_elements": int(s.mesh.triangles.shape[0])})
     labels = [c.label for c in chars]
     if s.has_hinge:
-        sweep = hinge_stiffness_sweep(basis, np.geomspace(1.0, 1e4, 121), n_track=min(4, n))
-        sweep_d = sweep.as_dict()
+        section.update(sweep_section(ctx, s, basis, K_case))
         section.update({
-            "fictitious_mass": basis.fictitious_mass, "hinge_inertia": s.hinge_inertia,
-            "fm_base_frequencies_hz": basis.fm_frequencies_hz,
             "flap_mode": int(np.argmax([c.flap_dominated for c in chars])) + 1,
-            "flap_mode_switches": sweep_d["flap_mode_switches"],
-            "stiffness_sweep": {"stiffness": sweep.stiffness,
-                                "frequencies_hz": sweep.frequencies_hz[:, :min(6, n)],
-                                "flap_mode": sweep_d["flap_mode"]},
             "note": f"the highest fictitious-mass mode ({n}) is spoiled by the fictitious mass "
                     "(not a physical mode; seed paper, Table 1); keep it in the basis",
             "hinge_angle": "theta = hinge_vector . q: mean relative rotation of the control "
                            "surface about the hinge axis over the actuator fitting, rad, "
                            "trailing edge down"})
-        ctx.out.savefig("modes_vs_stiffness.png", sweep.plot(case_stiffness=K_case))
     else:
         section["note"] = ("clean wing: no hinge DOF; hinge_row is zero and the basis is the "
                            "wing's normal modes (fictitious mass not used)")
