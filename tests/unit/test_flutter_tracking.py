@@ -74,3 +74,17 @@ def test_crossing_above_the_table_is_flagged_not_flutter():
         assert c.reduced_frequency == pytest.approx(k_c, rel=1e-6)
         assert c.outside_table is expect
         assert (rl.flutter is None) is expect
+
+
+def test_cached_crossings_are_the_crossings_computed_once():
+    """cached_crossings gives flutter_crossings' answer (the analytic 20 m/s flutter of
+    the decoupled model) and computes it once per (stiffness, speeds, tol)."""
+    from lco_continuation.flutter import cached_crossings
+    m = _decoupled()
+    grid = np.arange(1.3, 40.0, 3.7)
+    crossings = cached_crossings()
+    first = crossings(m, 0.0, grid, 1e-6)
+    assert crossings(m, 0.0, list(grid), 1e-6) is first
+    assert crossings(m, 0.0, grid, 1e-7) is not first
+    assert [(c.kind, c.speed) for c in first] == [(c.kind, c.speed) for c in flutter_crossings(m, 0.0, grid, tol=1e-6)]
+    assert any(c.kind == "flutter" and c.speed == pytest.approx(20.0, abs=1e-5) for c in first)

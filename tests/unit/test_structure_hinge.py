@@ -193,3 +193,21 @@ def test_mass_outside_the_planform_is_a_case_error():
          "flight": {"mach": 0.5, "density": 1.2, "speeds": {"start": 10.0, "stop": 20.0, "step": 5.0}}}
     with pytest.raises(CaseError, match="structure: masses.0.x is outside the planform"):
         parse_case(d)
+
+
+def test_tip_deflection_row_reads_w_at_the_tip_mid_chord(wing):
+    """tip_deflection_row (the simulate stage's wing-tip output) against the FE model's
+    own nodal displacements (T q, another route to w): on every mode, its w at the free
+    tip node nearest the tip's mid-chord."""
+    from lco_continuation.structure.model import tip_deflection_row
+    s = wing
+    _, shapes = direct_modes(s, 1000.0, 4)
+    row = tip_deflection_row(shapes, s.dof_map, s.mesh.nodes)
+    nodes = s.mesh.nodes
+    free = s.dof_map[:, 0] >= 0
+    tip = np.flatnonzero(free & np.isclose(nodes[:, 1], PLANFORM["semi_span"]))
+    x_mid = 0.5 * (nodes[tip, 0].min() + nodes[tip, 0].max())
+    k = tip[np.argmin(np.abs(nodes[tip, 0] - x_mid))]
+    w = s.nodal_displacements(shapes)[:, 0, :]              # (nodes, modes)
+    np.testing.assert_allclose(row, w[k], rtol=1e-12, atol=1e-15)
+    assert tip_deflection_row(shapes, -np.ones_like(s.dof_map), nodes) is None
