@@ -241,13 +241,9 @@ def deck_digest(bulk: BulkData) -> str:
     return h.hexdigest()[:16]
 
 
-def read_deck(path) -> BulkData:
-    """Read the bulk data of ``path`` (its INCLUDEs followed); raise :class:`DeckError`."""
-    p = Path(path)
-    if not p.is_file():
-        raise DeckError(f"{p}: NASTRAN deck not found")
-    files, locations = _refuse_unsupported(p)
-    m = _parse(p, locations)
+def _params(m) -> Tuple[float, float, bool]:
+    """PARAM WTMASS (default 1), K6ROT (default 100) and whether COUPMASS asks for
+    consistent masses."""
     wtmass = 1.0
     if "WTMASS" in m.params:
         wtmass = float(m.params["WTMASS"].values[0])
@@ -255,8 +251,11 @@ def read_deck(path) -> BulkData:
     if "K6ROT" in m.params:
         k6rot = float(m.params["K6ROT"].values[0])
     coupled = "COUPMASS" in m.params and float(m.params["COUPMASS"].values[0]) > 0
+    return wtmass, k6rot, coupled
 
-    # grids ------------------------------------------------------------------------
+
+def _grids(m, p):
+    """GRIDs (ids, basic positions, displacement frames, permanent SPCs) and SPOINTs."""
     gids = np.array(sorted(m.nodes), int)
     if gids.size == 0:
         raise DeckError(f"{p}: the deck has no GRID")
@@ -275,112 +274,144 @@ def read_deck(path) -> BulkData:
     for cid, c in m.coords.items():
         if cid != 0 and c.type != "CORD2R":
             raise DeckError(f"{c.type} {cid}: only CORD2R coordinate systems are read")
-    gset = set(int(g) for g in gids)
     spoints = np.array(sorted(int(s) for s in m.spoints), int)
+    return gids, xyz, frames, ps, spoints
 
+
+def _grid_check(gset):
+    """A check that raises DeckError for a card naming a GRID the deck does not define."""
     def check_grid(card, eid, g):
         if g not in gset:
             raise DeckError(f"{card} {eid}: GRID {g} is referenced but not defined")
+    return check_grid
 
-    # shells -----------------------------------------------------------------------
+
+def _shell(e, eid, check_grid, wtmass, sh):
+    """A CQUAD4 or CTRIA3 with its PSHELL and MAT1, as a row of ``sh``."""
+    prop = e.pid_ref
+    if prop.type != "PSHELL":
+        raise DeckError(f"{e.type} {eid}: property {e.pid} is {prop.type}; PSHELL is read")
+    mat = prop.mid1_ref if prop.mid1_ref is not None else prop.mid2_ref
+    if mat is None or mat.type != "MAT1":
+        raise DeckError(f"PSHELL {prop.pid}: needs a MAT1 (MID1 or MID2)")
+    for mref, name in ((prop.mid1_ref, "MID1"), (prop.mid2_ref, "MID2")):
+        if mref is not None and mref.mid != mat.mid:
+            raise DeckError(f"PSHELL {prop.pid}: {name} differs from the other "
+                            "material; one isotropic MAT1 per shell is read")
+    # Z1, Z2 (stress fibres) and TS/T (transverse shear, absent in Kirchhoff
+    # plates) leave K and M unchanged
+    if abs(float(prop.twelveIt3) - 1.0) > 1e-12:
+        raise DeckError(f"PSHELL {prop.pid}: 12I/T**3 other than 1 is not read")
+    if getattr(e, "zoffset", 0.0) not in (0.0, None):
+        raise DeckError(f"{e.type} {eid}: ZOFFS is not read")
+    nodes = list(e.node_ids)
+    for g in nodes:
+        check_grid(e.type, eid, g)
+    sh["eid"].append(eid)
+    sh["nodes"].append(nodes + [-1] * (4 - len(nodes)))
+    sh["t"].append(float(prop.t))
+    sh["E"].append(float(mat.e)); sh["nu"].append(float(mat.nu))
+    sh["rho"].append(float(mat.rho) * wtmass); sh["nsm"].append(float(prop.nsm) * wtmass)
+
+
+def _bar(e, eid, m, check_grid, wtmass, bars):
+    """A CBAR with its PBAR or a CBEAM with a uniform PBEAM, and their MAT1, as a row of
+    ``bars`` (orientation vector v in basic)."""
+    prop = e.pid_ref
+    if e.type == "CBAR":
+        if prop.type != "PBAR":
+            raise DeckError(f"CBAR {eid}: property {e.pid} is {prop.type}; PBAR is read")
+        A, I1, I2, J, nsm = prop.A, prop.i1, prop.i2, prop.j, prop.nsm
+        if abs(float(prop.i12 or 0.0)) > 0:
+            raise DeckError(f"PBAR {prop.pid}: I12 is not read")
+    else:
+        if prop.type != "PBEAM":
+            raise DeckError(f"CBEAM {eid}: property {e.pid} is {prop.type}; PBEAM is read")
+        if len(prop.A) > 1 and (np.ptp(prop.A) > 0 or np.ptp(prop.i1) > 0
+                                or np.ptp(prop.i2) > 0 or np.ptp(prop.j) > 0):
+            raise DeckError(f"PBEAM {prop.pid}: tapered beams are not read")
+        A, I1, I2, J, nsm = prop.A[0], prop.i1[0], prop.i2[0], prop.j[0], prop.nsm[0]
+    mat = prop.mid_ref
+    if mat.type != "MAT1":
+        raise DeckError(f"{prop.type} {prop.pid}: material {prop.mid} is {mat.type}; MAT1 is read")
+    wa, wb = np.asarray(e.wa, float), np.asarray(e.wb, float)
+    if np.any(wa != 0) or np.any(wb != 0):
+        raise DeckError(f"{e.type} {eid}: offsets WA/WB are not read")
+    if e.pa or e.pb:
+        raise DeckError(f"{e.type} {eid}: pin flags PA/PB are not read")
+    ga, gb = e.node_ids[:2]
+    check_grid(e.type, eid, ga); check_grid(e.type, eid, gb)
+    if e.g0 is not None:
+        check_grid(e.type, eid, e.g0)
+        v = m.nodes[e.g0].get_position() - m.nodes[ga].get_position()
+    else:
+        xa = np.asarray(e.x, float)
+        cd = m.nodes[ga].cd_ref
+        v = np.asarray(cd.beta(), float).T @ xa
+    bars["eid"].append(eid); bars["card"].append(e.type)
+    bars["nodes"].append([ga, gb]); bars["v"].append(v)
+    for key, val in (("A", A), ("I1", I1), ("I2", I2), ("J", J)):
+        bars[key].append(float(val))
+    bars["E"].append(float(mat.e)); bars["G"].append(float(mat.g))
+    bars["rho"].append(float(mat.rho) * wtmass); bars["nsm"].append(float(nsm) * wtmass)
+
+
+def _spring(e, eid, gset, spoints, springs):
+    """A CELAS1 or CELAS2 (grids or SPOINTs) as a row of ``springs``."""
+    k = float(e.pid_ref.k) if e.type == "CELAS1" else float(e.k)
+    if e.type == "CELAS2" and (e.ge or 0.0) != 0.0:
+        raise DeckError(f"CELAS2 {eid}: damping GE is not read")
+    dofs = []
+    for g, c in ((e.nodes[0], e.c1), (e.nodes[1], e.c2)):
+        g = 0 if g is None else int(g)
+        if g:
+            if g not in gset and g not in set(spoints.tolist()):
+                raise DeckError(f"{e.type} {eid}: GRID {g} is referenced but not defined")
+        dofs.append([g, int(c or 0)])
+    springs["eid"].append(eid); springs["card"].append(e.type)
+    springs["k"].append(k); springs["dofs"].append(dofs)
+
+
+def _bush(e, eid, check_grid, bushes):
+    """A CBUSH with its PBUSH stiffnesses (basic system) as a row of ``bushes``."""
+    prop = e.pid_ref
+    if e.cid not in (0,):
+        raise DeckError(f"CBUSH {eid}: give CID 0 (stiffness in the basic system); "
+                        "element systems from GA-GB are not read")
+    ga, gb = e.ga, e.gb
+    check_grid("CBUSH", eid, ga)
+    if gb is not None:
+        check_grid("CBUSH", eid, gb)
+    vals = list(prop.Ki) + [0.0] * (6 - len(prop.Ki))
+    kk = np.array([float(v or 0.0) for v in vals[:6]])
+    bushes["eid"].append(eid); bushes["nodes"].append([ga, -1 if gb is None else gb])
+    bushes["k"].append(kk)
+
+
+def _elements(m, check_grid, gset, spoints, wtmass):
+    """Shells, bars and beams, springs and bushes of the deck; any other element refused."""
     sh = dict(eid=[], nodes=[], t=[], E=[], nu=[], rho=[], nsm=[])
     bars = dict(eid=[], card=[], nodes=[], v=[], A=[], I1=[], I2=[], J=[], E=[], G=[], rho=[], nsm=[])
     springs = dict(eid=[], card=[], k=[], dofs=[])
-    masses = dict(eid=[], m=[], dofs=[])
     bushes = dict(eid=[], nodes=[], k=[])
     for eid in sorted(m.elements):
         e = m.elements[eid]
         if e.type in ("CQUAD4", "CTRIA3"):
-            prop = e.pid_ref
-            if prop.type != "PSHELL":
-                raise DeckError(f"{e.type} {eid}: property {e.pid} is {prop.type}; PSHELL is read")
-            mat = prop.mid1_ref if prop.mid1_ref is not None else prop.mid2_ref
-            if mat is None or mat.type != "MAT1":
-                raise DeckError(f"PSHELL {prop.pid}: needs a MAT1 (MID1 or MID2)")
-            for mref, name in ((prop.mid1_ref, "MID1"), (prop.mid2_ref, "MID2")):
-                if mref is not None and mref.mid != mat.mid:
-                    raise DeckError(f"PSHELL {prop.pid}: {name} differs from the other "
-                                    "material; one isotropic MAT1 per shell is read")
-            # Z1, Z2 (stress fibres) and TS/T (transverse shear, absent in Kirchhoff
-            # plates) leave K and M unchanged
-            if abs(float(prop.twelveIt3) - 1.0) > 1e-12:
-                raise DeckError(f"PSHELL {prop.pid}: 12I/T**3 other than 1 is not read")
-            if getattr(e, "zoffset", 0.0) not in (0.0, None):
-                raise DeckError(f"{e.type} {eid}: ZOFFS is not read")
-            nodes = list(e.node_ids)
-            for g in nodes:
-                check_grid(e.type, eid, g)
-            sh["eid"].append(eid)
-            sh["nodes"].append(nodes + [-1] * (4 - len(nodes)))
-            sh["t"].append(float(prop.t))
-            sh["E"].append(float(mat.e)); sh["nu"].append(float(mat.nu))
-            sh["rho"].append(float(mat.rho) * wtmass); sh["nsm"].append(float(prop.nsm) * wtmass)
+            _shell(e, eid, check_grid, wtmass, sh)
         elif e.type in ("CBAR", "CBEAM"):
-            prop = e.pid_ref
-            if e.type == "CBAR":
-                if prop.type != "PBAR":
-                    raise DeckError(f"CBAR {eid}: property {e.pid} is {prop.type}; PBAR is read")
-                A, I1, I2, J, nsm = prop.A, prop.i1, prop.i2, prop.j, prop.nsm
-                if abs(float(prop.i12 or 0.0)) > 0:
-                    raise DeckError(f"PBAR {prop.pid}: I12 is not read")
-            else:
-                if prop.type != "PBEAM":
-                    raise DeckError(f"CBEAM {eid}: property {e.pid} is {prop.type}; PBEAM is read")
-                if len(prop.A) > 1 and (np.ptp(prop.A) > 0 or np.ptp(prop.i1) > 0
-                                        or np.ptp(prop.i2) > 0 or np.ptp(prop.j) > 0):
-                    raise DeckError(f"PBEAM {prop.pid}: tapered beams are not read")
-                A, I1, I2, J, nsm = prop.A[0], prop.i1[0], prop.i2[0], prop.j[0], prop.nsm[0]
-            mat = prop.mid_ref
-            if mat.type != "MAT1":
-                raise DeckError(f"{prop.type} {prop.pid}: material {prop.mid} is {mat.type}; MAT1 is read")
-            wa, wb = np.asarray(e.wa, float), np.asarray(e.wb, float)
-            if np.any(wa != 0) or np.any(wb != 0):
-                raise DeckError(f"{e.type} {eid}: offsets WA/WB are not read")
-            if e.pa or e.pb:
-                raise DeckError(f"{e.type} {eid}: pin flags PA/PB are not read")
-            ga, gb = e.node_ids[:2]
-            check_grid(e.type, eid, ga); check_grid(e.type, eid, gb)
-            if e.g0 is not None:
-                check_grid(e.type, eid, e.g0)
-                v = m.nodes[e.g0].get_position() - m.nodes[ga].get_position()
-            else:
-                xa = np.asarray(e.x, float)
-                cd = m.nodes[ga].cd_ref
-                v = np.asarray(cd.beta(), float).T @ xa
-            bars["eid"].append(eid); bars["card"].append(e.type)
-            bars["nodes"].append([ga, gb]); bars["v"].append(v)
-            for key, val in (("A", A), ("I1", I1), ("I2", I2), ("J", J)):
-                bars[key].append(float(val))
-            bars["E"].append(float(mat.e)); bars["G"].append(float(mat.g))
-            bars["rho"].append(float(mat.rho) * wtmass); bars["nsm"].append(float(nsm) * wtmass)
+            _bar(e, eid, m, check_grid, wtmass, bars)
         elif e.type in ("CELAS1", "CELAS2"):
-            k = float(e.pid_ref.k) if e.type == "CELAS1" else float(e.k)
-            if e.type == "CELAS2" and (e.ge or 0.0) != 0.0:
-                raise DeckError(f"CELAS2 {eid}: damping GE is not read")
-            dofs = []
-            for g, c in ((e.nodes[0], e.c1), (e.nodes[1], e.c2)):
-                g = 0 if g is None else int(g)
-                if g:
-                    if g not in gset and g not in set(spoints.tolist()):
-                        raise DeckError(f"{e.type} {eid}: GRID {g} is referenced but not defined")
-                dofs.append([g, int(c or 0)])
-            springs["eid"].append(eid); springs["card"].append(e.type)
-            springs["k"].append(k); springs["dofs"].append(dofs)
+            _spring(e, eid, gset, spoints, springs)
         elif e.type == "CBUSH":
-            prop = e.pid_ref
-            if e.cid not in (0,):
-                raise DeckError(f"CBUSH {eid}: give CID 0 (stiffness in the basic system); "
-                                "element systems from GA-GB are not read")
-            ga, gb = e.ga, e.gb
-            check_grid("CBUSH", eid, ga)
-            if gb is not None:
-                check_grid("CBUSH", eid, gb)
-            vals = list(prop.Ki) + [0.0] * (6 - len(prop.Ki))
-            kk = np.array([float(v or 0.0) for v in vals[:6]])
-            bushes["eid"].append(eid); bushes["nodes"].append([ga, -1 if gb is None else gb])
-            bushes["k"].append(kk)
+            _bush(e, eid, check_grid, bushes)
         else:
             raise DeckError(f"{e.type} {eid}: element not read (docs/nastran.md)")
+    return sh, bars, springs, bushes
+
+
+def _masses(m, check_grid, wtmass):
+    """CONM2 and CMASS2 (masses times WTMASS); any other mass element refused."""
+    masses = dict(eid=[], m=[], dofs=[])
     conm2 = dict(eid=[], node=[], mass=[], offset=[], inertia=[])
     for eid in sorted(m.masses):
         e = m.masses[eid]
@@ -407,7 +438,11 @@ def read_deck(path) -> BulkData:
             masses["dofs"].append(dofs)
         else:
             raise DeckError(f"{e.type} {eid}: mass element not read (docs/nastran.md)")
+    return conm2, masses
 
+
+def _constraints(m, check_grid):
+    """RBE2s, MPCs and SPC1s (one set of each kind)."""
     rbe2 = []
     for eid in sorted(m.rigid_elements):
         r = m.rigid_elements[eid]
@@ -438,9 +473,12 @@ def read_deck(path) -> BulkData:
             for g in c.node_ids:
                 check_grid("SPC1", sid, g)
             spc1.append((str(c.components), tuple(int(g) for g in c.node_ids)))
+    return rbe2, mpc, spc1
 
+
+def _dmigs(m, points) -> dict:
+    """DMIG matrices by name: (rows, columns as (grid, component), values, symmetric)."""
     dmig = {}
-    points = gset | set(spoints.tolist())
     for name in sorted(m.dmig):
         d = m.dmig[name]
         form = int(d.matrix_form)
@@ -455,8 +493,11 @@ def read_deck(path) -> BulkData:
             if g not in points:
                 raise DeckError(f"DMIG {name}: GRID {g} is referenced but not defined")
         dmig[str(name)] = (_ro(rows), _ro(cols), _ro(np.asarray(d.Real, float)), form == 6)
+    return dmig
 
-    # aerodynamics -------------------------------------------------------------------
+
+def _aero_reference(m):
+    """(reference chord, SYMXZ) of AEROS or AERO."""
     refc, symxz = None, 0
     for card, a in (("AEROS", m.aeros), ("AERO", m.aero)):
         if a is not None:
@@ -466,6 +507,11 @@ def read_deck(path) -> BulkData:
             refc = float(a.cref)
             symxz = int(a.sym_xz or 0)
             break
+    return refc, symxz
+
+
+def _caeros(m):
+    """The CAERO1 panels and, per box id, (panel index, box index)."""
     caeros = []
     box_owner = {}
     for eid in sorted(m.caeros):
@@ -482,6 +528,11 @@ def read_deck(path) -> BulkData:
         caeros.append(cae)
         for b in range(corners.shape[0]):
             box_owner[int(eid) + b] = (len(caeros) - 1, b)
+    return caeros, box_owner
+
+
+def _control_surface(m, box_owner):
+    """(label, box ids) of the one AESURF, or None."""
     control = None
     if m.aesurf:
         if len(m.aesurf) > 1:
@@ -496,6 +547,11 @@ def read_deck(path) -> BulkData:
             raise DeckError(f"AESURF {aid} ({s.label}): AELIST {s.aelist_id1} names no aerodynamic "
                             f"box of a CAERO1" + (f" (box {missing[0]} does not exist)" if missing else ""))
         control = (str(s.label), boxes)
+    return control
+
+
+def _splines(m, box_owner, check_grid):
+    """SPLINE1, SPLINE2 and SPLINE4 with their SET1 grids and boxes."""
     splines = []
     for sid in sorted(m.splines):
         s = m.splines[sid]
@@ -535,7 +591,11 @@ def read_deck(path) -> BulkData:
                          dtor=float(s.dtor if s.dtor is not None else 1.0))
         splines.append(Spline(eid=int(sid), card=s.type, boxes=boxes, grids=grids, dz=dz,
                               **extra))
+    return splines
 
+
+def _flutter_cards(m):
+    """(Mach numbers, reduced frequencies) of MKAERO1, FLFACTs and the first FLUTTER."""
     machs, ks = [], []
     for mk in m.mkaeros:
         machs.extend(float(x) for x in mk.machs)
@@ -546,7 +606,29 @@ def read_deck(path) -> BulkData:
         fid, f = next(iter(sorted(m.flutters.items())))
         flutter = dict(sid=int(fid), method=str(f.method), density=int(f.density),
                        mach=int(f.mach), velocity=int(f.reduced_freq_velocity))
+    return (tuple(sorted(set(machs))), tuple(sorted(set(ks)))), flfact, flutter
 
+
+def read_deck(path) -> BulkData:
+    """Read the bulk data of ``path`` (its INCLUDEs followed); raise :class:`DeckError`."""
+    p = Path(path)
+    if not p.is_file():
+        raise DeckError(f"{p}: NASTRAN deck not found")
+    files, locations = _refuse_unsupported(p)
+    m = _parse(p, locations)
+    wtmass, k6rot, coupled = _params(m)
+    gids, xyz, frames, ps, spoints = _grids(m, p)
+    gset = set(int(g) for g in gids)
+    check_grid = _grid_check(gset)
+    sh, bars, springs, bushes = _elements(m, check_grid, gset, spoints, wtmass)
+    conm2, masses = _masses(m, check_grid, wtmass)
+    rbe2, mpc, spc1 = _constraints(m, check_grid)
+    dmig = _dmigs(m, gset | set(spoints.tolist()))
+    refc, symxz = _aero_reference(m)
+    caeros, box_owner = _caeros(m)
+    control = _control_surface(m, box_owner)
+    splines = _splines(m, box_owner, check_grid)
+    mach_k, flfact, flutter = _flutter_cards(m)
     return BulkData(
         path=str(p), files=files, grid_ids=_ro(gids), xyz=_ro(xyz), frames=_ro(frames), permanent_spc=ps,
         spoints=_ro(spoints), shells=_freeze(_arrays(sh, nodes=int)),
@@ -554,7 +636,7 @@ def read_deck(path) -> BulkData:
         springs=_freeze(_arrays(springs, dofs=int)), masses=_freeze(_arrays(masses, dofs=int)),
         bushes=_freeze(_arrays(bushes, nodes=int)), rbe2=tuple(rbe2), mpc=tuple(mpc),
         spc1=tuple(spc1), refc=refc, symxz=symxz, caeros=tuple(caeros), control_surface=control,
-        splines=tuple(splines), mach_k=(tuple(sorted(set(machs))), tuple(sorted(set(ks)))),
+        splines=tuple(splines), mach_k=mach_k,
         flfact=flfact, flutter=flutter, wtmass=wtmass, dmig=dmig, k6rot=k6rot,
         coupled_mass=coupled)
 

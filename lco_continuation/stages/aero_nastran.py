@@ -10,20 +10,14 @@ import numpy as np
 
 from ..cases.deck import imported_model, reference_semichord
 from ..nastran import spline_motion
-from .aero_wing import tabulate
+from .aero_wing import stored_modes, tabulate
 
 
 def run(ctx) -> dict:
-    from ..pipeline import StageFailure
     case = ctx.case
     a = case.aero
-    if not ctx.out.exists("structure.npz"):
-        raise StageFailure("aero: structure.npz is missing (run the modes stage)")
-    modes = ctx.out.load_npz("structure.npz")["modes"]
     bulk, structure, grid = imported_model(case)
-    if modes.shape[0] != structure.ndof:
-        raise StageFailure(f"aero: structure.npz modes have {modes.shape[0]} DOFs, the "
-                           f"deck's structure {structure.ndof}: rerun the modes stage")
+    modes = stored_modes(ctx, structure.ndof, "deck's")
     motion = spline_motion(bulk, structure, grid, modes)
     labels = tuple(f"ξ{i + 1}" for i in range(motion.n_modes))
     table, t_aic = tabulate(ctx, grid, reference_semichord(case, bulk), motion, labels)

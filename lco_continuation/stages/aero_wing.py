@@ -36,6 +36,19 @@ def _mode_labels(structure, modes):
     return tuple(f"ξ{i + 1} (FM: {c.label})" for i, c in enumerate(chars))
 
 
+def stored_modes(ctx, ndof: int, whose: str) -> np.ndarray:
+    """The fictitious-mass modes of structure.npz (FE DOFs x modes), checked against the
+    ``ndof`` of the structure the aero stage rebuilt (``whose``: "case's", "deck's")."""
+    from ..pipeline import StageFailure
+    if not ctx.out.exists("structure.npz"):
+        raise StageFailure("aero: structure.npz is missing (run the modes stage)")
+    modes = ctx.out.load_npz("structure.npz")["modes"]
+    if modes.shape[0] != ndof:
+        raise StageFailure(f"aero: structure.npz modes have {modes.shape[0]} DOFs, the "
+                           f"{whose} structure {ndof}: rerun the modes stage")
+    return modes
+
+
 def tabulate(ctx, grid, b_ref: float, motion, labels):
     """The AIC table of ``grid`` at the case's reduced frequencies and the GAF of the
     modes' ``motion`` on it; writes aero.npz, the aerodynamics of model.npz, aero_grid.png
@@ -66,15 +79,8 @@ def run(ctx) -> dict:
     from ..structure import build_structure
     case = ctx.case
     a = case.aero
-    if not ctx.out.exists("structure.npz"):
-        from ..pipeline import StageFailure
-        raise StageFailure("aero: structure.npz is missing (run the modes stage)")
-    modes = ctx.out.load_npz("structure.npz")["modes"]
     structure = build_structure(case.structure)
-    if modes.shape[0] != structure.ndof:
-        from ..pipeline import StageFailure
-        raise StageFailure(f"aero: structure.npz modes have {modes.shape[0]} DOFs, the "
-                           f"case's structure {structure.ndof}: rerun the modes stage")
+    modes = stored_modes(ctx, structure.ndof, "case's")
     grid = grid_for_case(case)
     motion = motion_from_structure(structure, grid, modes)
     table, t_aic = tabulate(ctx, grid, reference_semichord(case), motion, _mode_labels(structure, modes))

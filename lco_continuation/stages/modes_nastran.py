@@ -21,8 +21,7 @@ import scipy.sparse as sp
 
 from ..cases.deck import imported_model
 from ..plotting.nastran import plot_grid_deflections, plot_imported_model
-from ..structure import direct_modes, fictitious_mass_modes
-from .modes_wing import _csr, basis_section, modal_damping, sweep_section
+from .modes_wing import _csr, basis_at, basis_section, sweep_section
 
 
 def element_edges(bulk, structure) -> np.ndarray:
@@ -41,13 +40,9 @@ def run(ctx) -> dict:
     case = ctx.case
     spec = case.nastran
     bulk, s, grid = imported_model(case)
-    K_case = float(case.hinge.stiffness) if (case.hinge is not None and s.has_hinge) else 0.0
     n = spec.n_modes
-    basis = fictitious_mass_modes(s, n, spec.fictitious_mass)
-    f_fm, V = basis.eig(K_case)
-    shapes = basis.Phi @ V
-    f_direct, _ = direct_modes(s, K_case, n)
-    GC = modal_damping(basis, K_case, spec.damping_ratio)
+    K_case, basis, f_fm, shapes, f_direct, GC = basis_at(case, s, n, spec.fictitious_mass,
+                                                         spec.damping_ratio)
     dof_map = s.dof_map
     arrays = dict(_csr("K", s.K0), **_csr("M", s.M), **_csr("T", s.transform),
                   hinge_vector=s.hinge_vector, hinge_stiffness=np.float64(K_case),

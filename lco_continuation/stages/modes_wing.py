@@ -49,6 +49,17 @@ def modal_damping(basis, K_theta: float, zeta: float) -> np.ndarray:
     return GMV @ np.diag(2.0 * zeta * 2.0 * np.pi * f) @ GMV.T
 
 
+def basis_at(case, s, n: int, fictitious_mass, damping_ratio: float):
+    """The fictitious-mass basis of structure ``s`` and its modes at the case's hinge
+    stiffness (0 without a hinge): (K_case, basis, FM frequencies, shapes (FE DOFs x n),
+    direct frequencies, modal damping GC)."""
+    K_case = float(case.hinge.stiffness) if (case.hinge is not None and s.has_hinge) else 0.0
+    basis = fictitious_mass_modes(s, n, fictitious_mass)
+    f_fm, V = basis.eig(K_case)
+    f_direct, _ = direct_modes(s, K_case, n)
+    return K_case, basis, f_fm, basis.Phi @ V, f_direct, modal_damping(basis, K_case, damping_ratio)
+
+
 def basis_section(s, basis, K_case: float, f_fm, f_direct, damping_ratio: float) -> dict:
     """The results.json ``modes`` entries every structure gives: frequencies of the
     fictitious-mass basis and of the full model at the case's hinge stiffness, their
@@ -82,17 +93,13 @@ def run(ctx) -> dict:
     case = ctx.case
     spec = case.structure
     s = build_structure(spec)
-    K_case = float(case.hinge.stiffness) if (case.hinge is not None and s.has_hinge) else 0.0
     n = spec.n_modes
-    basis = fictitious_mass_modes(s, n, spec.fictitious_mass)
-    f_fm, V = basis.eig(K_case)
-    shapes = basis.Phi @ V
-    f_direct, direct_shapes = direct_modes(s, K_case, n)
+    K_case, basis, f_fm, shapes, f_direct, GC = basis_at(case, s, n, spec.fictitious_mass,
+                                                         spec.damping_ratio)
     # the flap-dominated mode is looked for among the lowest four (the study's Fig. 4)
     k4 = min(4, n)
     chars = mode_characters(s, shapes[:, :k4]) + \
         (mode_characters(s, shapes[:, k4:], mark_flap=False) if n > k4 else [])
-    GC = modal_damping(basis, K_case, spec.damping_ratio)
 
     T = s.transform
     arrays = dict(_csr("K", s.K0), **_csr("M", s.M), **_csr("T", T),
