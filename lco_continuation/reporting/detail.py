@@ -7,7 +7,6 @@ from html import escape
 from pathlib import Path
 from typing import Optional
 
-from ..flutter.sweep import extrapolation_windows
 from . import answers
 from .html import figure, key_value, swatch, table
 from .units import number, percent, quantity, span, spans
@@ -99,6 +98,7 @@ def flutter(results: dict, out: Path) -> str:
                      quantity(cc.get("frequency_hz"), "Hz"), cc.get("mode") or ""])
     parts = [table(rows, ("method", "speed", "frequency", "flutter mode"), numeric=(1, 2)),
              f"<p>Unstable speeds of the linear model: {escape(spans(fl.get('unstable_windows') or [], 'm/s'))}."]
+    from ..flutter.sweep import extrapolation_windows      # the numerics only when asked
     ext = extrapolation_windows(fl.get("unstable_windows_with_extrapolation"), fl.get("unstable_windows"))
     if ext:
         parts[-1] += (f" Unstable only through the rational approximation's extrapolation (the model "
