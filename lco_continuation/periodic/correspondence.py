@@ -98,7 +98,8 @@ def orbits_along(branch, values, peaks, periods, value_scale: float, peak_scale:
     (``values``, ``peaks`` rad, ``periods`` s) of an approximate branch, in that
     branch's order: matched by :func:`align` in the plane (value / ``value_scale``,
     theta_peak / ``peak_scale``), then solved within ``window`` intervals of the match
-    (module docstring). ``tol``: largest relative difference in theta_peak and period
+    (module docstring; intervals much shorter than the branch's usual one do not count
+    towards the window). ``tol``: largest relative difference in theta_peak and period
     between a point and its orbit."""
     values, peaks, periods = (np.atleast_1d(np.asarray(a, float)) for a in (values, peaks, periods))
     if len(branch) < 2:
@@ -106,16 +107,51 @@ def orbits_along(branch, values, peaks, periods, value_scale: float, peak_scale:
     P = np.column_stack([values / value_scale, peaks / peak_scale])
     E = np.column_stack([branch.value / value_scale, branch.theta_peak / peak_scale])
     match, _ = align(P, E)
+    significant = _significant_intervals(E)
     out = []
     for j, i in enumerate(match):
-        at = _at_match(branch, int(i), P[j], values[j], peaks[j], periods[j], E, tol, window)
+        lo, hi = _window(significant, int(i), window)
+        at = _at_match(branch, int(i), lo, hi, P[j], values[j], peaks[j], periods[j], E, tol)
         out.append(at)
     return out
 
 
-def _at_match(branch, i, point, value, peak, period, E, tol, window) -> OrbitAt:
+def _significant_intervals(E, fraction: float = 0.1) -> np.ndarray:
+    """Which intervals of the polyline ``E`` (parameter, theta_peak) count towards a
+    match's window: all but those shorter than ``fraction`` of the median interval
+    inside a run along which the parameter keeps its direction. Those are the clusters
+    of short steps an exact branch takes at a switching-sequence change (1e-4 of its
+    usual step), which do not move the branch; short steps through a fold count, so a
+    window never reaches across a fold to the other sheet."""
+    d = np.diff(E, axis=0)
+    L = np.hypot(*d.T)
+    scale = np.median(L)
+    dv = np.where(np.abs(d[:, 0]) > 1e-9 * scale, np.sign(d[:, 0]), 0.0)
+    before, after = np.r_[0.0, dv[:-1]], np.r_[dv[1:], 0.0]
+    turns = (dv * before < 0) | (dv * after < 0) | (before * after < 0)
+    return (L >= fraction * scale) | turns
+
+
+def _window(significant, i: int, window: int) -> Tuple[int, int]:
+    """The points ``lo`` to ``hi`` within ``window`` significant intervals of point ``i``
+    on each side (the short intervals between them included)."""
+    lo = hi = i
+    for _ in range(window):
+        while lo > 0:
+            lo -= 1
+            if significant[lo]:
+                break
+        while hi < len(significant):
+            hi += 1
+            if significant[hi - 1]:
+                break
+    return lo, hi
+
+
+def _at_match(branch, i, lo, hi, point, value, peak, period, E, tol) -> OrbitAt:
+    """The orbit for one point matched to the exact branch's point ``i``, from the
+    branch's intervals between its points ``lo`` and ``hi``."""
     distance = float(np.hypot(*(E[i] - point)))
-    lo, hi = max(i - window, 0), min(i + window, len(branch) - 1)
     k = np.arange(lo, hi)
     k = k[branch.piece[k] == branch.piece[k + 1]]
     v = branch.value

@@ -1,10 +1,12 @@
 """periodic.correspondence.align: the monotone match of an approximate branch to an exact
 one, on curves with sheets close together where the nearest point is on the wrong
 sheet (the situation next to a pair of folds), in both orientations and with the exact
-curve longer than the approximate one."""
+curve longer than the approximate one; the window around a match, which reaches across a
+cluster of short steps (an exact branch at a switching-sequence change) but not across a
+fold."""
 import numpy as np
 
-from lco_continuation.periodic.correspondence import align
+from lco_continuation.periodic.correspondence import _significant_intervals, _window, align
 
 
 def _s_curve(s):
@@ -46,3 +48,36 @@ def test_single_point_matches_its_nearest():
     idx, cost = align(np.array([[0.0, 0.5]]), exact)
     d = np.hypot(exact[:, 0], exact[:, 1] - 0.5)
     assert idx[0] == int(np.argmin(d)) and np.isclose(cost, d.min())
+
+
+def _cluster_branch(turn: bool):
+    """A branch in (value, peak) with regular steps of 0.1 and, after point 10, eight
+    steps of 1e-4 (the steps after a switching-sequence change); with ``turn`` the value
+    reverses within them (a fold)."""
+    v = list(np.arange(11) * 0.1)
+    dv = [1e-4, 1e-4, -1e-4, -1e-4, -1e-4, -1e-4, -1e-4, -1e-4] if turn else [1e-4] * 8
+    for d in dv:
+        v.append(v[-1] + d)
+    sign = -1.0 if turn else 1.0
+    v += list(v[-1] + sign * 0.1 * np.arange(1, 11))
+    return np.column_stack([v, np.linspace(1.0, 1.1, len(v))])
+
+
+def test_window_reaches_across_a_cluster_of_short_steps():
+    E = _cluster_branch(turn=False)
+    sig = _significant_intervals(E)
+    assert not sig[10:18].any() and sig[:10].all() and sig[18:].all()
+    # matched at the cluster's start: two regular intervals on each side, the cluster between
+    assert _window(sig, 10, 2) == (8, 20)
+    # away from it the window is two intervals each side
+    assert _window(sig, 4, 2) == (2, 6)
+    assert _window(sig, 0, 2) == (0, 2) and _window(sig, len(E) - 1, 2) == (len(E) - 3, len(E) - 1)
+
+
+def test_window_does_not_reach_across_a_fold_among_short_steps():
+    E = _cluster_branch(turn=True)
+    sig = _significant_intervals(E)
+    assert sig[11] and sig[12]                       # the intervals on either side of the turn
+    # the short step before the turn is skipped, the two at the turn count: the window
+    # ends one interval beyond the fold, as a window of regular steps would
+    assert _window(sig, 10, 2) == (8, 13)
