@@ -13,7 +13,7 @@ nearest ``--frequency`` Hz (81 Hz: the study's LCO 3), over the case's speeds ex
 to ``--speed-max``; its step bound is reduced (in proportion to the points missing)
 until it has at least ``--points`` points. H is the one at which this branch's balance is
 within 1 % of the exact orbits in theta_peak (found first, untimed, as the branches stage
-finds it: hb.tracing._converged_family), unless ``--harmonics`` is given. The timed
+finds it: hb.families._converged_family), unless ``--harmonics`` is given. The timed
 work is the last trace: continuation, exact orbit and multipliers at every point,
 special points; the one-time import of the simulate package (scipy.signal) is done
 before the timing.
@@ -200,7 +200,8 @@ def main(argv=None):
     if a.harmonics is None:
         # the H at which this branch's balance is within 1 % of the exact orbits (as the
         # branches stage chooses it; not timed)
-        from lco_continuation.hb.tracing import TraceOptions, _converged_family
+        from lco_continuation.hb.tracing import TraceOptions
+        from lco_continuation.hb.families import _converged_family
         t0 = time.perf_counter()
         conv = _converged_family(model, hinge, speeds, fam, [], TraceOptions(harmonics=None), lambda m: None)
         a.harmonics = conv.harmonics

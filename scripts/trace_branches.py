@@ -59,7 +59,8 @@ def main(argv=None):
     import numpy as np
 
     from lco_continuation.cases import load_case
-    from lco_continuation.hb.tracing import TraceOptions, trace_branches, trace_in_parameter
+    from lco_continuation.hb.tracing import TraceOptions, trace_in_parameter
+    from lco_continuation.hb.families import trace_branches
     from lco_continuation.model import AeroelasticModel
     from lco_continuation.plotting.branches import plot_amplitude
     from lco_continuation.hb import DEFAULT_HARMONICS

@@ -1,8 +1,8 @@
-"""The describing-function families of :func:`~.tracing.trace_branches` traced on an
+"""The describing-function families of :func:`~.families.trace_branches` traced on an
 executor's worker processes, with the branches the families give one after the other.
 
 Each family is traced alone and records the seeding points at which it asked whether
-it lies on a branch already traced (:func:`~.tracing.landed`); the results are then
+it lies on a branch already traced (:func:`~.families.landed`); the results are then
 decided in the families' order, and one whose points lie on a branch kept before it is
 dropped, as the serial trace skips it. A family is started only once the earlier
 families of its linear mode over overlapping speeds are decided (such families most
@@ -36,7 +36,7 @@ def trace_families(trace: Callable, executor, model, hinge, speeds, families: Se
                    decide: Callable, lands: Callable) -> None:
     """Trace ``families`` on ``executor`` (a :class:`concurrent.futures.Executor`) by
     ``trace`` (a module-level function with the arguments of
-    :func:`~.tracing.family_branch`); ``decide(fam, branch, checks, logs)`` is called
+    :func:`~.families.family_branch`); ``decide(fam, branch, checks, logs)`` is called
     once per family, in their order; ``lands(fam)``, asked when a family is about to
     start, says that its first seeding point lies on a branch decided so far (the family
     is then decided as having no branch of its own, untraced)."""

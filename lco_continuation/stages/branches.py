@@ -77,7 +77,8 @@ def _workers(ctx) -> int:
 def _trace(ctx, model, hinge, speeds, df, opts):
     """The harmonic-balance branches in speed and, where ``branches.parameter`` is a
     hinge parameter, continued from them in that parameter: (speed branches, branches)."""
-    from ..hb.tracing import trace_branches, trace_in_parameter
+    from ..hb.tracing import trace_in_parameter
+    from ..hb.families import trace_branches
     cfg = ctx.case.branches
     def log(text):
         ctx.log(f"[branches] {text}")
@@ -122,7 +123,7 @@ def run(ctx) -> list:
     df = describing_function_branches(model, hinge, speeds, amplitude_max=cfg.amplitude_max,
                                       crossings=crossings)
     t_df = time.perf_counter() - t0
-    # H None: by convergence, per family, against the exact orbit (hb.tracing.trace_branches)
+    # H None: by convergence, per family, against the exact orbit (hb.families.trace_branches)
     H = cfg.harmonics if cfg.harmonics else (None if cfg.floquet else DEFAULT_HARMONICS)
     # speed windows where the linear model is unstable and the tabulated aerodynamics is
     # not (the flutter stage's validity check): the model is not valid there, a branch

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from lco_continuation.cases import load_case
-from lco_continuation.hb.tracing import TraceOptions, trace_branches
+from lco_continuation.hb.tracing import TraceOptions
+from lco_continuation.hb.families import trace_branches
 from lco_continuation.api import typical_section_model
 from lco_continuation.hb import DEFAULT_HARMONICS
 import pytest

@@ -10,7 +10,8 @@ import pytest
 from lco_continuation.api import typical_section_model
 from lco_continuation.cases import load_case
 from lco_continuation.hb.exact_tracing import trace_exact_branches
-from lco_continuation.hb.tracing import TraceOptions, hb_error, trace_branches
+from lco_continuation.hb.tracing import TraceOptions, hb_error
+from lco_continuation.hb.families import trace_branches
 from lco_continuation.nonlinear.describing import describing_function_branches
 from lco_continuation.periodic.correspondence import orbits_along
 

@@ -1,14 +1,15 @@
 """hb/family_pool.py: the describing-function families traced on worker processes give
-the branches of the serial trace (hb.tracing.trace_branches without an executor): the same
+the branches of the serial trace (hb.families.trace_branches without an executor): the same
 branches, in the same order, with the same ids and points, and the same log lines. On
 the typical section (cases/conner1997_typical_section.yaml); the size threshold that
 keeps so small a model in-process is lifted for the test."""
 import numpy as np
 
 from lco_continuation.cases import load_case
-from lco_continuation.hb import tracing
+from lco_continuation.hb import families
 from lco_continuation.hb.family_pool import _may_join
-from lco_continuation.hb.tracing import TraceOptions, trace_branches
+from lco_continuation.hb.tracing import TraceOptions
+from lco_continuation.hb.families import trace_branches
 from lco_continuation.stages.processes import process_pool
 
 SPEEDS = np.arange(2.0, 26.01, 0.5)
@@ -22,7 +23,7 @@ def test_parallel_families_give_the_serial_branches(monkeypatch):
     serial_log, parallel_log = [], []
     serial, df = trace_branches(model, hinge, SPEEDS, opts, log=serial_log.append)
     assert len(df.families) >= 2 and serial
-    monkeypatch.setattr(tracing, "PARALLEL_MIN_STATES", 0)
+    monkeypatch.setattr(families, "PARALLEL_MIN_STATES", 0)
     with process_pool(2) as pool:
         parallel, _ = trace_branches(model, hinge, SPEEDS, opts, df=df, log=parallel_log.append, executor=pool)
     assert [(b.id, b.family, len(b)) for b in parallel] == [(b.id, b.family, len(b)) for b in serial]

@@ -1,11 +1,11 @@
-"""hb.tracing.chosen_harmonics: which branch of the harmonic ladder a family keeps. A
+"""hb.families.chosen_harmonics: which branch of the harmonic ladder a family keeps. A
 branch whose continuation stopped on numerical trouble (step-size collapse) misses part
 of the family, so a branch traced to its ends is kept before it whatever their errors
 (on the dissipative 12-lag reference wing, LCO 1 at H = 51 came closest to its exact
 orbits, 1.18 %, but collapsed at 57.3 m/s, while H = 15 runs through 35-155 m/s)."""
 from types import SimpleNamespace
 
-from lco_continuation.hb.tracing import chosen_harmonics
+from lco_continuation.hb.families import chosen_harmonics
 
 
 def _branch(H, completed=True):
@@ -37,7 +37,7 @@ def test_an_unknown_error_counts_as_within():
 
 
 def test_the_ladder_stalls_where_a_larger_h_brings_no_improvement():
-    from lco_continuation.hb.tracing import _stalled
+    from lco_continuation.hb.families import _stalled
     assert _stalled([(0.0157, _branch(21)), (0.0160, _branch(27))])
     assert not _stalled([(0.0193, _branch(51)), (0.0031, _branch(63))])
     assert not _stalled([(0.0157, _branch(21)), (0.0160, _branch(27, completed=False))])

@@ -13,7 +13,8 @@ import pytest
 
 from lco_continuation.cases import load_case
 from lco_continuation.hb.exact import seed_orbit
-from lco_continuation.hb.tracing import TraceOptions, _Tracer, hb_error, trace_branches
+from lco_continuation.hb.tracing import TraceOptions, _Tracer, hb_error
+from lco_continuation.hb.families import trace_branches
 from lco_continuation.nonlinear.describing import describing_function_branches
 from lco_continuation.periodic.branch import ExactOptions, trace_orbits
 from lco_continuation.periodic.correspondence import orbits_along

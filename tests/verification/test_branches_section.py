@@ -20,7 +20,8 @@ from scipy.integrate import solve_ivp
 
 from lco_continuation.cases import load_case
 from lco_continuation.flutter import flutter_crossings
-from lco_continuation.hb.tracing import TraceOptions, trace_branches, trace_in_parameter
+from lco_continuation.hb.tracing import TraceOptions, trace_in_parameter
+from lco_continuation.hb.families import trace_branches
 from lco_continuation.model import AeroelasticModel
 from lco_continuation.hb import DEFAULT_HARMONICS
 

@@ -12,7 +12,8 @@ import pytest
 
 from lco_continuation.model import piecewise_system
 from lco_continuation.simulate import integrate_events
-from lco_continuation.hb.tracing import TraceOptions, trace_branches
+from lco_continuation.hb.tracing import TraceOptions
+from lco_continuation.hb.families import trace_branches
 from lco_continuation.model import AeroelasticModel
 
 #: the slow tier (`-m "not slow"` leaves it out): traces the reference wing's branches (about 35 s) and their harmonic convergence
