@@ -2,9 +2,11 @@
 describing-function family seeds a harmonic-balance point (the one-harmonic guess
 corrected with more harmonics, :meth:`~.tracing._Tracer.seed`), the certified exact
 orbit there seeds the family's branch of exact orbits (periodic/branch.py), continued
-both ways over the case's range; the balance is not continued. Every point of such a
-branch is an exact orbit with its Floquet multipliers, and the branch goes on where
-the balance converges slowly (near grazing, where its higher harmonics matter).
+both ways over the case's range; where it ends short of the family's speeds (at a
+switching-sequence change it cannot follow), the family's points beyond seed further
+branches. The balance is not continued. Every point of such a branch is an exact orbit
+with its Floquet multipliers, and the branch goes on where the balance converges
+slowly (near grazing, where its higher harmonics matter).
 """
 from __future__ import annotations
 
@@ -24,35 +26,81 @@ from .tracing import LCOBranch, LCOEnd, TraceOptions, _label, _Tracer
 
 def trace_exact_branches(model, hinge, speeds: Sequence[float], options: TraceOptions, df,
                          log=lambda m: None) -> List[LCOBranch]:
-    """One branch of exact orbits per describing-function family of ``df`` (module
-    docstring), a family whose seed lies on a branch already traced skipped; the
+    """The branches of exact orbits of the describing-function families of ``df``
+    (module docstring): per family the first from its seeds (middle outwards), then more
+    from its points beyond the speeds those cover (a branch that ends at a switching-
+    sequence change it cannot follow leaves the rest of the family to another), at most
+    :data:`BRANCHES_PER_FAMILY`; a seed on a branch already traced is skipped. The
     balance seeds use ``options.harmonics`` (9 if None)."""
     opts = options if options.harmonics else replace(options, harmonics=9)
     tr = _Tracer(model, hinge, opts, speeds)
     out: List[LCOBranch] = []
     for fam in df.families:
-        seed = _seed(tr, fam)
-        if seed is None:
-            log(f"{_label(fam)}: no certified exact orbit at its seeds: no branch")
-            continue
+        _family_branches(tr, fam, out, log)
+    return out
+
+
+#: the most branches of exact orbits one describing-function family seeds
+BRANCHES_PER_FAMILY = 4
+
+
+def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
+    """The family's branches of exact orbits, appended to ``out``. The first from its
+    seeds (none if that lies on a branch of ``out``: the family is another's); then
+    from its points outside the speed ranges its branches cover, by an orbit outside
+    them too and off the branches of ``out``, until none certifies or
+    :data:`BRANCHES_PER_FAMILY` are traced."""
+    covered: List[tuple] = []
+    tried: set = set()
+    seed = _seed(tr, fam, _seed_points(fam, covered, tr.opts.seeds_per_family, tried))
+    if seed is None:
+        log(f"{_label(fam)}: no certified exact orbit at its seeds: no branch")
+    while seed is not None and not any(_on(b, seed[1], tr) for b in out):
         problem, orbit = seed
-        if any(_on(b, orbit, tr) for b in out):
-            continue
         eb = trace_orbits(problem, orbit, _options(tr, orbit.value))
         lco = _to_lco(tr, eb, len(out) + 1, _label(fam))
         log(f"branch {lco.id} ({lco.family}, exact orbits): {len(lco)} points, {lco.status}")
         out.append(lco)
-    return out
+        covered.append((float(np.min(eb.value)), float(np.max(eb.value))) if len(eb) else
+                       (orbit.value, orbit.value))
+        seed = None
+        if len(covered) >= BRANCHES_PER_FAMILY:
+            return
+        for j in _seed_points(fam, covered, tr.opts.seeds_per_family, tried):
+            tried.add(j)
+            found = _seed(tr, fam, [j])
+            if found is not None and not any(lo <= found[1].value <= hi for lo, hi in covered) \
+                    and not any(_on(b, found[1], tr) for b in out):
+                seed = found
+                break
 
 
-def _seed(tr: _Tracer, fam):
-    """A certified exact orbit of the family: the balance seeded at its points (middle
-    outwards, outside the windows where the model is not valid), then its switching
-    problem solved there; with more harmonics (15, 27) where none certifies (near
-    grazing the balance's switching phases need them)."""
+def _seed_points(fam, covered, count: int, tried) -> List[int]:
+    """Up to ``count`` of the family's points not yet ``tried`` to seed a branch: with
+    no branch yet, spread from the middle outwards; else those outside the ``covered``
+    speed ranges, nearest to a covered end first."""
     n = len(fam)
-    order = np.argsort(np.abs(np.arange(n) - 0.5 * (n - 1)))
-    picks = order[np.linspace(0, n - 1, min(tr.opts.seeds_per_family, n)).astype(int)]
+    if not covered:
+        order = np.argsort(np.abs(np.arange(n) - 0.5 * (n - 1)))
+        picks = order[np.linspace(0, n - 1, min(count, n)).astype(int)]
+    else:
+        U = np.asarray(fam.speed, float)
+        inside = np.zeros(n, bool)
+        for lo, hi in covered:
+            inside |= (U >= lo) & (U <= hi)
+        ends = np.array([e for c in covered for e in c])
+        gap = np.min(np.abs(U[:, None] - ends[None, :]), axis=1)
+        picks = [j for j in np.argsort(gap, kind="stable") if not inside[j] and int(j) not in tried][:count]
+    return [int(j) for j in picks if int(j) not in tried]
+
+
+def _seed(tr: _Tracer, fam, picks):
+    """A certified exact orbit of the family at one of its points ``picks`` (indices, in
+    order; those inside the windows where the model is not valid left out): the balance
+    seeded there, then its switching problem solved; with more harmonics (15, 27) where
+    none certifies (near grazing the balance's switching phases need them). An orbit
+    outside the case's speeds, or more than 10 % off the family's frequency there, is
+    not the family's."""
     for H in [tr.opts.harmonics] + [h for h in (15, 27) if h > tr.opts.harmonics]:
         trh = tr if H == tr.opts.harmonics else _Tracer(tr.model, tr.hinge, replace(tr.opts, harmonics=H), tr.speeds)
         for j in picks:
@@ -62,7 +110,8 @@ def _seed(tr: _Tracer, fam):
             for hold in (False, True):
                 s = trh.seed(fam.amplitude[j], fam.omega[j], U, hold_parameter=hold)
                 found = seed_orbit(*s) if s is not None else None
-                if found is not None:
+                if found is not None and tr.speeds[0] <= found[1].value <= tr.speeds[-1] and \
+                        abs(2 * np.pi / found[1].period - fam.omega[j]) <= 0.1 * fam.omega[j]:
                     return found
     return None
 

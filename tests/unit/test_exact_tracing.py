@@ -101,3 +101,23 @@ def test_exact_method_refuses_a_hinge_parameter():
     data.setdefault("branches", {}).update(method="exact", parameter="stiffness")
     with pytest.raises(Exception, match="continues in speed only"):
         parse_case(data)
+
+
+def test_further_seeds_lie_outside_the_covered_speeds_nearest_first():
+    """exact_tracing._seed_points: with no branch yet the family's points from the middle
+    outwards; once branches cover some speeds, only the points outside them, nearest to
+    a covered end first, none tried twice."""
+    from lco_continuation.hb.exact_tracing import _seed_points
+
+    class Family:                                     # the points' speeds: 100, 110, ..., 200
+        speed = np.linspace(100.0, 200.0, 11)
+
+        def __len__(self):
+            return 11
+    fam = Family()
+    first = _seed_points(fam, [], 3, set())
+    assert first[0] == 5 and len(first) == 3                         # the middle first
+    picks = _seed_points(fam, [(128.0, 161.0)], 8, set())            # 130-160 covered
+    assert picks == [2, 7, 1, 8, 0, 9, 10]                           # 120 (8 off), 170 (9), ...
+    assert _seed_points(fam, [(128.0, 161.0)], 3, {2, 7}) == [1, 8, 0]
+    assert _seed_points(fam, [(100.0, 200.0)], 8, set()) == []
