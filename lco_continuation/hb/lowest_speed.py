@@ -71,12 +71,12 @@ class LowestSpeed:
         if best is None:
             return None
         how = "IPOPT" if best.get("method", "optimisation") == "optimisation" else "lowest exact orbit"
-        msg = f"lowest LCO speed: {how} {best['speed']:.6g} m/s"
+        msg = f"lowest LCO speed: {how} {best['speed']:.6g} m/s (branch {best['branch']})"
         if best["active_bound"] == "speed_range":
             msg += (f" (branch {best['branch']} at the bound of the speeds where the model is "
                     "valid: its LCOs continue below it)")
         if self.continuation_fold is not None:
-            msg += f", fold {self.continuation_fold[0]:.6g} m/s"
+            msg += f", fold {self.continuation_fold[0]:.6g} m/s (branch {self.continuation_fold[1]})"
         if self.tang_rule is not None:
             msg += f", Tang's rule {self.tang_rule[0]:.6g} m/s"
         return msg
