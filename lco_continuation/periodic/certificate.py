@@ -224,7 +224,9 @@ def interior_margin(flows, X, durations, sequence, breakpoints, samples: int = 6
             continue
         w = fl.weights(X[k])
         t = segment_times(fl, w, tau, period, samples)
-        _, dth, _ = fl.theta(w, t)
+        th_t, dth, _ = fl.theta(w, t)
+        # |theta''| <= sum_j |w_j lam_j^2| max(1, e^(Re lam_j tau)) on the segment
+        curvature = float(np.abs(w * fl.lam ** 2) @ np.maximum(1.0, np.exp(fl.lam.real * tau)))
         lo, hi = sequence.region_bounds(k, bp)
         for b, sg in ((hi, 1.0), (lo, -1.0)):
             if b is None:
@@ -233,13 +235,33 @@ def interior_margin(flows, X, durations, sequence, breakpoints, samples: int = 6
             idx = np.flatnonzero((d[:-1] > 0) & (d[1:] <= 0))
             if idx.size == 0:
                 continue
-            ts = _stationary(fl, w, t[idx], t[idx + 1], sg)
+            tol = 1e-13 * max(float(t[idx[-1] + 1]), 1e-300)
+            idx = _candidates(idx, sg * (b - th_t), d, np.diff(t), curvature, best[0])
+            if idx.size == 0:
+                continue
+            ts = _stationary(fl, w, t[idx], t[idx + 1], sg, tol=tol)
             th = fl.theta(w, ts, order=0)[0]
             gaps = sg * (b - th)
             j = int(np.argmin(gaps))
             if gaps[j] < best[0]:
                 best = (float(gaps[j]), k, float(ts[j]), int(sg))
     return best
+
+
+def _candidates(idx, gap, slope, dt, curvature: float, best: float) -> np.ndarray:
+    """The brackets ``idx`` (sample intervals where the slope towards the breakpoint goes
+    from + to -) whose extremum may come nearer the breakpoint than ``best`` and than
+    every other bracket's sampled extremum. By Taylor's theorem from either end, with
+    ``curvature`` a bound of |theta''| on the segment, the extremum exceeds an end's value
+    by at most that end's slope times the interval plus curvature x interval^2 / 2; and a
+    sampled end is no nearer than its bracket's extremum. A bracket whose bound stays
+    farther than the nearest sampled end, or than ``best``, cannot hold the margin."""
+    if idx.size <= 1:
+        return idx
+    h = dt[idx]
+    lower = np.maximum(gap[idx] - slope[idx] * h, gap[idx + 1] + slope[idx + 1] * h) - 0.5 * curvature * h * h
+    nearest = float(np.min(np.minimum(gap[idx], gap[idx + 1])))
+    return idx[lower <= min(nearest, best)]
 
 
 def excursion_times(fl, w, tau: float, level: float, side: int, t_near: float):
