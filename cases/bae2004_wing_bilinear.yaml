@@ -47,9 +47,14 @@ flight:
   mach: 0.7
   density: 1.23
   speeds: {start: 10.0, stop: 300.0, step: 5.0}   # to above the linear flutter speed (~276 m/s at K_theta = 3000)
-simulate:
-  - {speed: 160.0, theta0_over_delta: 1.0, duration: 1.0}   # study: LCO 1 at 20.0 Hz
-  - {speed: 210.0, theta0_over_delta: 2.4, duration: 1.0}   # study: LCO 3 at 80.9 Hz
+simulate:                   # the study's quoted time responses, a = 0.1 (Bae, Inman & Lee 2004, Figs. 14-19)
+  - {speed: 150.0, theta0_over_delta: 1.0, duration: 2.0}   # LCO 2, about 60 Hz, for 125-175 m/s regardless of theta0
+  - {speed: 150.0, theta0_over_delta: 3.0, duration: 2.0}   # the same
+  - {speed: 180.0, theta0_over_delta: 2.0, duration: 2.0}   # no LCO at 175-185 m/s: a lightly damped decay
+  - {speed: 200.0, theta0_over_delta: 1.1, duration: 2.0}   # below the LCO 3 threshold theta0/delta = 1.21
+  - {speed: 200.0, theta0_over_delta: 1.3, duration: 2.0}   # above it: LCO 3
+  - {speed: 230.0, theta0_over_delta: 0.5, duration: 2.0}   # LCO 3 for every initial amplitude
+  - {speed: 230.0, theta0_over_delta: 3.0, duration: 2.0}   # the same
 map:
   speeds: {start: 20.0, stop: 250.0, step: 10.0}
   theta0_over_delta: [0.5, 1.0, 2.0, 3.0, 4.0]

@@ -46,9 +46,13 @@ flight:
   mach: 0.7
   density: 1.23
   speeds: {start: 10.0, stop: 300.0, step: 5.0}   # to above the linear flutter speed (~276 m/s at K_theta = 3000)
-simulate:
-  - {speed: 160.0, theta0_over_delta: 1.0, duration: 1.0}   # study: LCO 1 at 20.0 Hz
-  - {speed: 210.0, theta0_over_delta: 2.4, duration: 1.0}   # study: LCO 3 at 80.9 Hz
+simulate:                   # the study's quoted time responses (Bae, Inman & Lee 2004, Figs. 6-13)
+  - {speed: 160.0, theta0_over_delta: 1.0, duration: 2.0}   # LCO 1 at 20.0 Hz
+  - {speed: 160.0, theta0_over_delta: 3.2, duration: 2.0}   # LCO 2 at 60.9 Hz
+  - {speed: 180.0, theta0_over_delta: 1.5, duration: 2.0}   # several-harmonic motion: components near 9, 20 and 60 Hz
+  - {speed: 180.0, theta0_over_delta: 2.0, duration: 2.0}   # LCO 2 (theta0/delta >= 2.0)
+  - {speed: 210.0, theta0_over_delta: 1.6, duration: 2.0}   # the unstable LCO decaying into LCO 3
+  - {speed: 210.0, theta0_over_delta: 2.4, duration: 2.0}   # LCO 3 at 80.9 Hz
 map:
   speeds: {start: 20.0, stop: 250.0, step: 10.0}
   theta0_over_delta: [0.5, 1.0, 2.0, 3.0, 4.0]

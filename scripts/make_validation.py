@@ -350,6 +350,78 @@ def wing_lco(runs, quick):
     return out
 
 
+#: the study's quoted time responses (Bae, Inman & Lee 2004; seed-paper.md, Figs. 6-19):
+#: case, a, speed m/s, theta0/delta, the study's outcome, its frequency in Hz (None: none quoted)
+STORY = (("bae2004_wing_freeplay", 0.0, 160.0, 1.0, "LCO 1 at 20.0 Hz", 20.0),
+         ("bae2004_wing_freeplay", 0.0, 160.0, 3.2, "LCO 2 at 60.9 Hz", 60.9),
+         ("bae2004_wing_freeplay", 0.0, 180.0, 1.5, "several-harmonic motion, components near 9, 20 "
+          "and 60 Hz", None),
+         ("bae2004_wing_freeplay", 0.0, 180.0, 2.0, "LCO 2 (theta0/delta >= 2.0)", None),
+         ("bae2004_wing_freeplay", 0.0, 210.0, 1.6, "the unstable LCO decaying into LCO 3", None),
+         ("bae2004_wing_freeplay", 0.0, 210.0, 2.4, "LCO 3 at 80.9 Hz", 80.9),
+         ("bae2004_wing_bilinear", 0.1, 150.0, 1.0, "LCO 2, about 60 Hz (125-175 m/s, every "
+          "initial amplitude)", 60.0),
+         ("bae2004_wing_bilinear", 0.1, 150.0, 3.0, "LCO 2, about 60 Hz (125-175 m/s, every "
+          "initial amplitude)", 60.0),
+         ("bae2004_wing_bilinear", 0.1, 180.0, 2.0, "no LCO (175-185 m/s): a lightly damped decay", None),
+         ("bae2004_wing_bilinear", 0.1, 200.0, 1.1, "below the LCO 3 threshold theta0/delta = 1.21", None),
+         ("bae2004_wing_bilinear", 0.1, 200.0, 1.3, "above the threshold 1.21: LCO 3", None),
+         ("bae2004_wing_bilinear", 0.1, 230.0, 0.5, "LCO 3 (every initial amplitude)", None),
+         ("bae2004_wing_bilinear", 0.1, 230.0, 3.0, "LCO 3 (every initial amplitude)", None),
+         ("bae2004_wing_bilinear_a02", 0.2, 160.0, 1.0, "LCO 1 and LCO 2 absent", None),
+         ("bae2004_wing_bilinear_a02", 0.2, 160.0, 3.2, "LCO 1 and LCO 2 absent", None),
+         ("bae2004_wing_bilinear_a02", 0.2, 210.0, 1.6, "the unstable LCO absent", None),
+         ("bae2004_wing_bilinear_a02", 0.2, 210.0, 2.4, "LCO 3", None))
+
+
+def _study_type(f_hz):
+    """The study's LCO type whose frequency band holds ``f_hz`` (STUDY_LCO), or ''."""
+    for label, lo, hi, _, _ in STUDY_LCO:
+        if f_hz is not None and lo <= f_hz <= hi:
+            return label.split(" (")[0]
+    return ""
+
+
+def _response_text(sim):
+    """A time response as read from results.json: its class, frequencies and amplitude."""
+    fs = [f for f in sim.get("frequencies_hz") or [] if f is not None]
+    parts = [sim["response"]]
+    if fs:
+        parts.append("at " + ", ".join(f"{f:.1f}" for f in fs) + " Hz")
+        kind = _study_type(fs[0])
+        if kind and sim["response"] in ("lco", "periodic"):
+            parts.append(f"({kind} band)")
+    if sim.get("theta_peak_over_delta") is not None:
+        parts.append(f"theta_peak {sim['theta_peak_over_delta']:.2f} delta")
+    return " ".join(parts)
+
+
+def wing_story(runs, quick):
+    """The study's LCO story: the case files' time responses at its quoted points."""
+    if quick:
+        return []
+    t = Table("Reference wing LCO story: time responses at the study's quoted points (exact flow)",
+              "Bae, Inman & Lee 2004, Figs. 6-19 narrative (seed-paper.md); ours: the `simulate` "
+              "entries of the three wing case files (2 s each, frequencies of the last half)")
+    sims = {}
+    for name in dict.fromkeys(x[0] for x in STORY):
+        for sim in run(_case(name), runs, ["simulate"]).get("simulations") or []:
+            sims[(name, sim["speed"], sim["theta0_over_delta"])] = sim
+    for name, a, U, th0, text, f_study in STORY:
+        sim = sims.get((name, U, th0))
+        if sim is None:
+            raise SystemExit(f"{name}: no simulate entry at {U:g} m/s, theta0/delta = {th0:g}")
+        fs = sim.get("frequencies_hz") or []
+        # a frequency beside the study's only for a sustained response of the same type
+        same = f_study is not None and fs and fs[0] is not None and sim["response"] in ("lco", "periodic") \
+            and _study_type(fs[0]) == _study_type(f_study)
+        ours = float(fs[0]) if same else _response_text(sim)
+        note = f"study: {text}" + (f"; ours: {_response_text(sim)}" if same else "")
+        t.add(f"a = {a:g}, {U:g} m/s, theta0/delta = {th0:g}",
+              f_study if same else text, ours, "Hz" if same else "", note)
+    return [t]
+
+
 def wing_map(runs, quick):
     if quick:
         return []
@@ -377,7 +449,9 @@ def wing_map(runs, quick):
             key = lab if lab != "lco" or f is None else f"lco {'~%.0f Hz' % (round(f / 5) * 5)}"
             counts[key] = counts.get(key, 0) + 1
         summary = ", ".join(f"{k}: {v}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
-        t.add(f"{lo:g}-{min(hi, 250):g} m/s", text, summary or "no map points", "", "")
+        inside = speeds[(speeds >= lo) & (speeds < hi)]
+        span = f"{inside.min():g}-{inside.max():g} m/s" if inside.size else f"{lo:g}-{hi:g} m/s"
+        t.add(f"{span} (map speeds)", text, summary or "no map points", "", "")
     return [t]
 
 
@@ -393,7 +467,8 @@ def main(argv=None) -> int:
     runs = Path(args.runs)
     tables = plates() + aero() + nastran_decks(runs)
     lin, _ = wing_linear(runs)
-    tables += lin + section(runs) + wing_lco(runs, args.quick) + wing_map(runs, args.quick)
+    tables += lin + section(runs) + wing_lco(runs, args.quick)
+    tables += wing_story(runs, args.quick) + wing_map(runs, args.quick)
     head = ["# Validation: ours beside the published figures", "",
             "Generated by `python scripts/make_validation.py` from the code as it is; do not edit "
             "by hand. Gap = (ours - published) / published. Where the published figure is a "
