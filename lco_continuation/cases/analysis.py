@@ -122,9 +122,10 @@ class Branches(Section):
     amplitude_max: PositiveFloat = Field(20.0, description="stop a branch at theta_peak/delta above this")
     method: Literal["harmonic_balance", "describing_function", "both", "exact"] = Field(
         "both", description="'harmonic_balance' branches, the 'describing_function' families, 'both', or "
-                            "'exact': each family's branch of exact periodic orbits alone, seeded by the "
-                            "balance at one point and continued through its switching-sequence changes "
-                            "(in speed; docs/nonlinear.md)")
+                            "'exact': each family's branches of exact periodic orbits alone, seeded by the "
+                            "balance at one point and continued through its switching-sequence changes, "
+                            "and where one ends short of the family's speeds up to three more seeded "
+                            "beyond it (in speed; docs/nonlinear.md)")
     speed: Optional[PositiveFloat] = Field(
         None, description="m/s: fixed speed of a continuation in a hinge parameter (default: mid-range)")
     parameter_range: Optional[List[float]] = Field(
