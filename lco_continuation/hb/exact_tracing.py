@@ -55,7 +55,9 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
     seed = _seed(tr, fam, _seed_points(fam, covered, tr.opts.seeds_per_family, tried))
     if seed is None:
         log(f"{_label(fam)}: no certified exact orbit at its seeds: no branch")
-    while seed is not None and not any(_on(b, seed[1], tr) for b in out):
+    elif any(_on(b, seed[1], tr) for b in out):
+        seed = None
+    while seed is not None:
         problem, orbit = seed
         eb = trace_orbits(problem, orbit, _options(tr, orbit.value))
         lco = _to_lco(tr, eb, len(out) + 1, _label(fam))
@@ -63,16 +65,19 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
         out.append(lco)
         covered.append((float(np.min(eb.value)), float(np.max(eb.value))) if len(eb) else
                        (orbit.value, orbit.value))
-        seed = None
-        if len(covered) >= BRANCHES_PER_FAMILY:
-            return
-        for j in _seed_points(fam, covered, tr.opts.seeds_per_family, tried):
-            tried.add(j)
-            found = _seed(tr, fam, [j])
-            if found is not None and not any(lo <= found[1].value <= hi for lo, hi in covered) \
-                    and not any(_on(b, found[1], tr) for b in out):
-                seed = found
-                break
+        seed = _further_seed(tr, fam, out, covered, tried) if len(covered) < BRANCHES_PER_FAMILY else None
+
+
+def _further_seed(tr: _Tracer, fam, out: List[LCOBranch], covered, tried):
+    """A certified orbit of the family outside the ``covered`` speeds and off the branches
+    of ``out``, from its points beyond them not yet ``tried`` (marked tried), or None."""
+    for j in _seed_points(fam, covered, tr.opts.seeds_per_family, tried):
+        tried.add(j)
+        found = _seed(tr, fam, [j])
+        if found is not None and not any(lo <= found[1].value <= hi for lo, hi in covered) \
+                and not any(_on(b, found[1], tr) for b in out):
+            return found
+    return None
 
 
 def _seed_points(fam, covered, count: int, tried) -> List[int]:
@@ -83,15 +88,14 @@ def _seed_points(fam, covered, count: int, tried) -> List[int]:
     if not covered:
         order = np.argsort(np.abs(np.arange(n) - 0.5 * (n - 1)))
         picks = order[np.linspace(0, n - 1, min(count, n)).astype(int)]
-    else:
-        U = np.asarray(fam.speed, float)
-        inside = np.zeros(n, bool)
-        for lo, hi in covered:
-            inside |= (U >= lo) & (U <= hi)
-        ends = np.array([e for c in covered for e in c])
-        gap = np.min(np.abs(U[:, None] - ends[None, :]), axis=1)
-        picks = [j for j in np.argsort(gap, kind="stable") if not inside[j] and int(j) not in tried][:count]
-    return [int(j) for j in picks if int(j) not in tried]
+        return [int(j) for j in picks if int(j) not in tried]
+    U = np.asarray(fam.speed, float)
+    inside = np.zeros(n, bool)
+    for lo, hi in covered:
+        inside |= (U >= lo) & (U <= hi)
+    ends = np.array([e for c in covered for e in c])
+    gap = np.min(np.abs(U[:, None] - ends[None, :]), axis=1)
+    return [int(j) for j in np.argsort(gap, kind="stable") if not inside[j] and int(j) not in tried][:count]
 
 
 def _seed(tr: _Tracer, fam, picks):
