@@ -174,11 +174,7 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         return finish([start], (), False,
                       f"the starting point did not converge (residual {start.resnorm:.3g} "
                       f"after {start.iterations} Newton iterations)", End.START_FAILED)
-    guess = np.zeros(n + 1)
-    guess[-1] = 1.0 if direction >= 0 else -1.0
-    if tangent0 is not None:
-        guess = np.asarray(tangent0, float)
-    start.tangent = _tangent(start.J, guess)
+    start.tangent = _tangent(start.J, _first_direction(n, direction, tangent0))
     with_monitor(start)
     points = [start]
     sps = []
@@ -225,8 +221,23 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
         if (opts.closed_loop_tol is not None and len(points) > opts.closed_loop_min_points
                 and np.linalg.norm(b.z - points[0].z) < opts.closed_loop_tol):
             return finish(points, sps, True, "closed loop: returned to the first point", End.CLOSED_LOOP)
-        ds = float(np.clip(ds * np.clip(np.sqrt(opts.newton_target / max(b.iterations, 1)),
-                                        opts.shrink, opts.grow), opts.ds_min, opts.ds_max))
+        ds = _next_step(ds, b.iterations, opts)
+
+
+def _first_direction(n: int, direction: int, tangent0) -> np.ndarray:
+    """The guess of the first tangent: ``tangent0`` if given, else along +p or -p."""
+    if tangent0 is not None:
+        return np.asarray(tangent0, float)
+    guess = np.zeros(n + 1)
+    guess[-1] = 1.0 if direction >= 0 else -1.0
+    return guess
+
+
+def _next_step(ds: float, iterations: int, opts: ContinuationOptions) -> float:
+    """The step after an accepted one that took ``iterations`` Newton iterations: scaled
+    by sqrt(newton_target / iterations) within [shrink, grow], within [ds_min, ds_max]."""
+    factor = np.clip(np.sqrt(opts.newton_target / max(iterations, 1)), opts.shrink, opts.grow)
+    return float(np.clip(ds * factor, opts.ds_min, opts.ds_max))
 
 
 def _locators(problem, opts, with_monitor):
