@@ -21,7 +21,8 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
-def main(argv=None):
+def _parser() -> argparse.ArgumentParser:
+    """The command line."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", help="case file (YAML)")
     ap.add_argument("--out", required=True,
@@ -51,7 +52,36 @@ def main(argv=None):
     ap.add_argument("--stiffness", type=float, default=None, help="hinge stiffness K_theta, N m/rad")
     ap.add_argument("--freeplay", type=float, default=None, help="free-play delta, degrees")
     ap.add_argument("--stiffness-ratio", type=float, default=None, help="in-gap stiffness / K_theta")
-    a = ap.parse_args(argv)
+    return ap
+
+
+def _model(case, out, a):
+    """DIR/model.npz, else the typical section's model; exits where a wing has none."""
+    from lco_continuation.model import AeroelasticModel
+    if (out / "model.npz").exists():
+        return AeroelasticModel.from_npz(out / "model.npz")
+    if case.model == "typical_section":
+        from lco_continuation.api import typical_section_model
+        return typical_section_model(case)
+    sys.exit(f"{out / 'model.npz'} not found: run `lco run {a.case} --out {a.out} --only rfa` first")
+
+
+def _invalid_speeds(out) -> tuple:
+    """As the branches stage: branches end at the speed windows where the linear model is
+    unstable and the tabulated aerodynamics is not (DIR/results.json's flutter validity,
+    at the case's hinge stiffness)."""
+    if not (out / "results.json").exists():
+        return ()
+    fl = json.loads((out / "results.json").read_text()).get("flutter") or {}
+    invalid = tuple(tuple(w) for w in (fl.get("validity") or {}).get("invalid_speeds") or ())
+    if invalid:
+        print(f"branches end at the windows where the model is not valid {list(invalid)} m/s "
+              "(flutter stage)")
+    return invalid
+
+
+def main(argv=None):
+    a = _parser().parse_args(argv)
 
     import matplotlib
     matplotlib.use("Agg")
@@ -61,7 +91,6 @@ def main(argv=None):
     from lco_continuation.cases import load_case
     from lco_continuation.hb.tracing import TraceOptions, trace_in_parameter
     from lco_continuation.hb.families import trace_branches
-    from lco_continuation.model import AeroelasticModel
     from lco_continuation.plotting.branches import plot_amplitude
     from lco_continuation.hb import DEFAULT_HARMONICS
     from lco_continuation.store import RunDirectory
@@ -69,13 +98,7 @@ def main(argv=None):
     case = load_case(a.case)
     out = RunDirectory(a.out)
     out.path.mkdir(parents=True, exist_ok=True)
-    if (out / "model.npz").exists():
-        model = AeroelasticModel.from_npz(out / "model.npz")
-    elif case.model == "typical_section":
-        from lco_continuation.api import typical_section_model
-        model = typical_section_model(case)
-    else:
-        sys.exit(f"{out / 'model.npz'} not found: run `lco run {a.case} --out {a.out} --only rfa` first")
+    model = _model(case, out, a)
     hinge = case.hinge_law()
     changes = {k: v for k, v in (("stiffness", a.stiffness),
                                   ("freeplay", None if a.freeplay is None else math.radians(a.freeplay)),
@@ -84,16 +107,7 @@ def main(argv=None):
         hinge = hinge.with_parameters(**changes)
     speeds = case.flight.speeds.values() if a.speeds is None else \
         np.arange(a.speeds[0], a.speeds[1] + 1e-9 * abs(a.speeds[2]), a.speeds[2])
-    # as the branches stage: branches end at the speed windows where the linear model is
-    # unstable and the tabulated aerodynamics is not (DIR/results.json's flutter
-    # validity, at the case's hinge stiffness)
-    invalid = ()
-    if (out / "results.json").exists():
-        fl = json.loads((out / "results.json").read_text()).get("flutter") or {}
-        invalid = tuple(tuple(w) for w in (fl.get("validity") or {}).get("invalid_speeds") or ())
-        if invalid:
-            print(f"branches end at the windows where the model is not valid {list(invalid)} m/s "
-                  "(flutter stage)")
+    invalid = _invalid_speeds(out)
     opts = TraceOptions(harmonics=a.harmonics or DEFAULT_HARMONICS, method=a.method,
                         floquet=not a.no_floquet,
                         amplitude_max=a.amplitude_max or case.branches.amplitude_max,
