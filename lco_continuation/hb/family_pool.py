@@ -7,7 +7,8 @@ decided in the families' order, and one whose points lie on a branch kept before
 dropped, as the serial trace skips it. A family is started only once the earlier
 families of its linear mode over overlapping speeds are decided (such families most
 often join one branch: the later one is then dropped on its first seeding point without
-being traced); the others run meanwhile.
+being traced); the others run meanwhile, those with the most describing-function points
+first. The branches do not depend on the order in which the families run.
 """
 from __future__ import annotations
 
@@ -47,7 +48,10 @@ def trace_families(trace: Callable, executor, model, hinge, speeds, families: Se
         return all(i < decided for i in range(j) if _may_join(families[i], families[j]))
 
     while decided < n:
-        for j in range(n):
+        # the longest first (a family's cost grows with its extent, which its number of
+        # describing-function points follows): a long family started last would run
+        # alone at the end
+        for j in sorted(range(n), key=lambda j: (-len(families[j]), j)):
             if j in started or not ready(j):
                 continue
             started.add(j)

@@ -43,3 +43,38 @@ def test_families_of_one_mode_over_overlapping_speeds_wait_for_each_other():
     assert _may_join(_Family("mode 2 (2)", 30, 80), _Family("mode 2 (1+3)", 60, 150))
     assert not _may_join(_Family("mode 2 (2)", 30, 80), _Family("mode 2 (1+3)", 275, 300))
     assert not _may_join(_Family("mode 2 (2)", 30, 80), _Family("mode 3 (3)", 30, 80))
+
+
+class _Sized(_Family):
+    def __init__(self, mode, lo, hi, n):
+        super().__init__(mode, lo, hi)
+        self.n = n
+
+    def __len__(self):
+        return self.n
+
+
+class _InlineExecutor:
+    """Runs each job at submission and records the families in the order sent."""
+
+    def __init__(self):
+        self.sent = []
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+        self.sent.append(args[4].n)
+        f = Future()
+        f.set_result(fn(*args))
+        return f
+
+
+def test_the_family_with_most_points_is_started_first_and_decisions_keep_the_families_order():
+    from lco_continuation.hb.family_pool import trace_families
+    fams = [_Sized("mode 2 (2)", 30, 80, 12), _Sized("mode 2 (2)", 60, 150, 13),
+            _Sized("mode 3 (3)", 130, 180, 50), _Sized("mode 2 (1+3)", 275, 300, 127)]
+    ex, decided = _InlineExecutor(), []
+    trace_families(lambda model, hinge, speeds, fam, options, out, log, checks: fam.n, ex, None, None,
+                   None, fams, None, lambda fam, lco, checks, logs: decided.append(lco), lambda fam: False)
+    # the second waits for the first (one mode, overlapping speeds); the others start at once
+    assert ex.sent == [127, 50, 12, 13]
+    assert decided == [12, 13, 50, 127]
