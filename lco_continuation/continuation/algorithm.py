@@ -43,13 +43,14 @@ def _verdict(v) -> Optional[Stop]:
 
 
 class _Corrected:
-    __slots__ = ("z", "F", "J", "iterations", "ok", "resnorm", "tangent", "monitor")
+    __slots__ = ("z", "F", "J", "iterations", "ok", "resnorm", "tangent", "monitor", "why")
 
-    def __init__(self, z, F, J, iterations, ok, resnorm):
+    def __init__(self, z, F, J, iterations, ok, resnorm, why=""):
         self.z, self.F, self.J = z, F, J
         self.iterations, self.ok, self.resnorm = iterations, ok, resnorm
         self.tangent = None
         self.monitor = {}
+        self.why = why
 
     def view(self, n):
         return PointView(self.z[:n], float(self.z[n]), self.tangent, self.J, self.monitor)
@@ -57,7 +58,18 @@ class _Corrected:
 
 def _newton(problem, z, opts, bordered: Optional[Tuple[np.ndarray, np.ndarray]]):
     """Newton on F(z) = 0 with, if ``bordered = (t, z_pred)``, the hyperplane equation
-    t . (z - z_pred) = 0 (pseudo-arclength), else with p fixed."""
+    t . (z - z_pred) = 0 (pseudo-arclength), else with p fixed; a converged point the
+    problem finds inadmissible is a failed correction (its reason in ``why``)."""
+    c = _newton_iterations(problem, z, opts, bordered)
+    if c.ok and problem.inadmissible is not None:
+        n = problem.n_unknowns
+        why = problem.inadmissible(c.z[:n], float(c.z[n]))
+        if why:
+            c.ok, c.why = False, str(why)
+    return c
+
+
+def _newton_iterations(problem, z, opts, bordered):
     n = problem.n_unknowns
     z = np.array(z, float)
     resnorm = np.inf
@@ -299,7 +311,8 @@ def _step(problem, a, ds: float, opts):
     zp = a.z + ds * a.tangent
     b = _newton(problem, zp, opts, (a.tangent, zp))
     if not b.ok:
-        return b, f"Newton residual {b.resnorm:.3g} after {b.iterations} iterations"
+        return b, (f"inadmissible point ({b.why})" if b.why else
+                   f"Newton residual {b.resnorm:.3g} after {b.iterations} iterations")
     b.tangent = _tangent(b.J, a.tangent)
     if np.arccos(np.clip(b.tangent @ a.tangent, -1, 1)) > opts.max_angle:
         b.ok = False

@@ -17,7 +17,10 @@ class ContinuationProblem:
 
     ``residual_and_jacobian(u, p) -> (F, J)``, if given, is used where both are needed
     (one call instead of two). ``parameter_scale`` converts p to the
-    physical parameter in the branch's end reasons."""
+    physical parameter in the branch's end reasons. ``inadmissible(u, p) -> str``, if
+    given, is asked at every converged correction: a non-empty answer (why the point
+    is not a solution of the problem meant, though F vanishes there) makes the
+    correction fail, as if Newton had not converged (a step is then retried shorter)."""
 
     residual: Callable[[np.ndarray, float], np.ndarray]
     jacobian: Callable[[np.ndarray, float], np.ndarray]
@@ -25,6 +28,7 @@ class ContinuationProblem:
     parameter_name: str = "p"
     residual_and_jacobian: Optional[Callable] = None
     parameter_scale: float = 1.0
+    inadmissible: Optional[Callable[[np.ndarray, float], str]] = None
 
     def display(self, p) -> str:
         """The parameter in its physical units for messages (``p * parameter_scale``)."""

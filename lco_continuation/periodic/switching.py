@@ -120,6 +120,24 @@ def segments(regions: RegionSet, sequence: SwitchingSequence, x0, tau, jacobian:
     return Segments(F, J, X, P)
 
 
+def same_way_returns(regions: RegionSet, sequence: SwitchingSequence, X, rtol: float = 1e-3) -> list:
+    """The segments k that start and end on one breakpoint with theta crossing it the
+    same way at both ends, each faster than ``rtol`` of the fastest crossing of the
+    orbit. No orbit of the system does that: an excursion beyond a breakpoint (or a
+    dip back from it) leaves and returns in opposite directions, or touches it at both
+    ends at once where it grazes. A segment of zero length at an ordinary crossing
+    satisfies its two switching conditions trivially, and Newton may land there: a
+    solution of the equations that is not an orbit."""
+    flows = regions.flows
+    C = flows[0].C
+    m = sequence.m
+    start = np.array([C @ flows[r].field(X[k]) for k, r in enumerate(sequence.regions)])
+    end = np.array([C @ flows[r].field(X[k + 1]) for k, r in enumerate(sequence.regions)])
+    tol = rtol * float(max(np.abs(start).max(), np.abs(end).max()))
+    return [k for k in range(m) if sequence.segment(k)[1] == sequence.end_level(k)
+            and start[k] * end[k] > 0 and min(abs(start[k]), abs(end[k])) > tol]
+
+
 @dataclass(frozen=True, eq=False)
 class SwitchingOrbit:
     """A solution of the switching-time problem: its ``sequence``, the state ``x0`` at
@@ -199,11 +217,21 @@ class SwitchingProblem:
             s = self.evaluate(u, p)
         return s.F / self._row, s.J * self._col[None, :] / self._row[:, None]
 
+    def inadmissible(self, u, p) -> str:
+        """Why the solution ``(u, p)`` of the equations is not an orbit ("" if it is):
+        a segment returning to its breakpoint the way it left (:func:`same_way_returns`)."""
+        x0, tau, value = self.unpack(u, p)
+        with np.errstate(over="ignore", invalid="ignore"):
+            s = segments(self.regions(value), self.sequence, x0, tau, jacobian=False)
+            bad = same_way_returns(self.regions(value), self.sequence, s.X)
+        return (f"segment {bad[0]} returns to its breakpoint the way it left it "
+                f"(duration {tau[bad[0]]:.3g} s)") if bad else ""
+
     def continuation_problem(self, name: str = "p") -> ContinuationProblem:
         return ContinuationProblem(lambda u, p: self._residual_and_jacobian(u, p)[0],
                                    lambda u, p: self._residual_and_jacobian(u, p)[1], self.n, name,
                                    residual_and_jacobian=self._residual_and_jacobian,
-                                   parameter_scale=self.p_scale)
+                                   parameter_scale=self.p_scale, inadmissible=self.inadmissible)
 
     def orbit(self, u, p, residual: float = 0.0) -> SwitchingOrbit:
         """The :class:`SwitchingOrbit` at scaled ``(u, p)``."""
@@ -257,7 +285,7 @@ class SwitchingProblem:
             else:
                 return None
             u, F, J, merit = u + alpha * du, F1, J1, m1
-        if merit > tol:
+        if merit > tol or self.inadmissible(u, p):
             return None
         orb = self.orbit(u, p, merit)
         return orb if np.all(orb.durations > 0) else None

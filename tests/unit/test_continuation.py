@@ -221,3 +221,19 @@ def test_correct_refuses_a_zero_constraint():
     NaN iterates."""
     with pytest.raises(ValueError, match="nonzero"):
         correct(cubic(), [0.5], 0.0, constraint=[0.0, 0.0])
+
+
+def test_an_inadmissible_solution_fails_the_correction_and_the_step_shrinks():
+    """``ContinuationProblem.inadmissible``: the cubic's lower sheet with x > -0.7 declared
+    inadmissible: no point of the branch lies there, the branch ends before the fold on
+    a step-size collapse whose last failure names the reason, and a correction that
+    converges onto an inadmissible point fails."""
+    def why(u, p):
+        return "x above -0.7" if u[0] > -0.7 else ""
+    base = cubic()
+    prob = ContinuationProblem(base.residual, base.jacobian, 1, "p", inadmissible=why)
+    br = continuation(prob, [-1.2], -1.2 + 1.2 ** 3, ContinuationOptions(ds=0.05, ds_max=0.1, ds_min=1e-6),
+                      direction=-1)
+    assert np.all(br.u[:, 0] <= -0.7) and br.u[-1, 0] > -0.71
+    assert br.status.startswith("stopped: step-size collapse") and "x above -0.7" in br.status
+    assert not correct(prob, [-0.5], 0.3)[2] and correct(base, [-0.5], 0.3)[2]

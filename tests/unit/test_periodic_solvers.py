@@ -24,6 +24,7 @@ from lco_continuation.periodic.flows import mirror_symmetric
 from lco_continuation.periodic.sequence import (SwitchingSequence, half_of, merged_durations,
                                                 split_durations)
 from lco_continuation.periodic.shooting import shoot
+from lco_continuation.periodic.switching import same_way_returns
 from lco_continuation.simulate.exact import ExactFlow
 from section_points import balance_point
 
@@ -129,3 +130,24 @@ def test_the_family_gives_the_balance_point_s_system(point):
     a, b = family_of(hb).at(U), piecewise_system(model, U, hinge)
     assert all(np.allclose(x, y, rtol=1e-14, atol=0) for x, y in zip(a.A, b.A))
     assert all(np.allclose(x, y, rtol=1e-14, atol=0) for x, y in zip(a.c, b.c))
+
+
+def test_a_zero_length_return_at_an_ordinary_crossing_is_not_an_orbit(point):
+    """periodic/switching.py ``same_way_returns``: two zero-length segments inserted at
+    the orbit's first switch (theta crosses the breakpoint once, but the sequence says
+    it returns and leaves again at that instant) satisfy every switching condition, and
+    each returns to its breakpoint the way it left it: the problem finds that solution
+    inadmissible; the orbit itself is admissible."""
+    _, _, _, _, _, problem, orbit = point
+    seq = orbit.sequence
+    assert problem.inadmissible(*problem.pack(orbit.x0, orbit.durations, orbit.value)) == ""
+    r0, r1, L1 = seq.regions[0], seq.regions[1], seq.levels[1]
+    spurious = SwitchingSequence((r0, r1, r0) + seq.regions[1:], (seq.levels[0], L1, L1) + seq.levels[1:],
+                                 seq.n_regions, seq.mirror)
+    tau = np.concatenate([orbit.durations[:1], [0.0, 0.0], orbit.durations[1:]])
+    X = np.vstack([orbit.X[:2], orbit.X[1:2], orbit.X[1:]])
+    assert same_way_returns(orbit.regions, spurious, X) == [1, 2]
+    wrong = problem.with_sequence(spurious)
+    u, p = wrong.pack(orbit.x0, tau, orbit.value)
+    assert np.max(np.abs(wrong.continuation_problem().residual(u, p))) < 1e-8
+    assert "returns to its breakpoint the way it left it" in wrong.inadmissible(u, p)
