@@ -146,7 +146,7 @@ def exact_family(hb, points: Sequence, options: ExactOptions, max_branches: int 
         seed = seed_orbit(hb, u, p)
         if seed is None:
             continue
-        br = trace_orbits(seed[0], seed[1], options)
+        br = trace_orbits(seed[0], seed[1], options, known=found)
         found.append(br)
         per_branch.append(_along(br, hb, points))
         covered |= np.array([_covered(a) for a in per_branch[-1]])

@@ -49,7 +49,8 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
     seeds (none if that lies on a branch of ``out``: the family is another's); then
     from its points outside the speed ranges its branches cover, by an orbit outside
     them too and off the branches of ``out``, until none certifies or
-    :data:`BRANCHES_PER_FAMILY` are traced."""
+    :data:`BRANCHES_PER_FAMILY` are traced; each ends where it joins a branch traced
+    before it."""
     covered: List[tuple] = []
     tried: set = set()
     seed = _seed(tr, fam, _seed_points(fam, covered, tr.opts.seeds_per_family, tried))
@@ -59,7 +60,8 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
         seed = None
     while seed is not None:
         problem, orbit = seed
-        eb = trace_orbits(problem, orbit, _options(tr, orbit.value))
+        known = [b for lco in out if lco.exact is not None for b in lco.exact.branches]
+        eb = trace_orbits(problem, orbit, _options(tr, orbit.value), known=known)
         lco = _to_lco(tr, eb, len(out) + 1, _label(fam))
         log(f"branch {lco.id} ({lco.family}, exact orbits): {len(lco)} points, {lco.status}")
         out.append(lco)

@@ -6,7 +6,7 @@ convergence, each family climbs the harmonic ladder until its balance is within 
 its exact orbits (:func:`hb_error`)."""
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -58,13 +58,29 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
     if executor is not None and len(families) > 1 and model.n_states >= PARALLEL_MIN_STATES:
         from .family_pool import trace_families
         trace_families(family_branch, executor, model, hinge, speeds, families, options, decide,
-                       lambda fam: landed(out, [c for _, c in family_picks(fam, options, speeds)][:1], speeds))
+                       lambda fam: landed(out, [c for _, c in family_picks(fam, options, speeds)][:1], speeds),
+                       lambda: [footprint(b) for b in out])
     else:
         for fam in families:
             logs, checks = [], []
             lco = family_branch(model, hinge, speeds, fam, options, out, logs.append, checks)
             decide(fam, lco, checks, logs)
     return out, df
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """What :func:`landed` reads of a branch (its points' speed, theta1 and frequency,
+    and the gap): sent to worker processes instead of the branch itself."""
+
+    speed: np.ndarray
+    theta1: np.ndarray
+    frequency_hz: np.ndarray
+    freeplay: float
+
+
+def footprint(b: LCOBranch) -> Footprint:
+    return Footprint(np.asarray(b.speed), np.asarray(b.theta1), np.asarray(b.frequency_hz), float(b.freeplay))
 
 
 #: the smallest model (states) whose families are traced on an executor's processes

@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..continuation import ContinuationOptions, End, Event, Stop, continuation, correct
 from .certificate import certify_orbit, excursion_times, interior_margin, segment_times
 from .floquet import Floquet, floquet, stability_change
+from .joining import KnownOrbits
 from .sequence import merged_durations, split_durations
 from .switching import SwitchingOrbit, SwitchingProblem
 
@@ -44,6 +45,7 @@ class BranchEnd(enum.Enum):
     SEQUENCE_CHANGES = "too many switching-sequence changes"
     CLOSED_LOOP = "closed loop"
     START_FAILED = "the start did not converge"
+    JOINED = "joined a branch traced before"
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,7 @@ class ExactOptions:
     theta_max: float = np.inf
     newton_tol: float = 1e-9
     event_tol: float = 1e-9
-    max_changes: int = 40
+    max_changes: int = 120
 
 
 @dataclass(frozen=True)
@@ -158,11 +160,11 @@ def _events():
             Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify, tol=1e-6)]
 
 
-def _stop(watch: _Watch, opts: ExactOptions):
+def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: KnownOrbits):
     """The stop rule of one piece. A point beyond a grazing point is not an orbit of the
     piece's sequence: in the step to it only the grazing event is located (the others
     there are the switching problem's singular turn at grazing, or artefacts of that
-    point)."""
+    point). A point on a ``known`` branch ends the branch (it goes on as that one)."""
     vanishes = Stop("an excursion vanishes", locate=("grazing_vanishes",))
 
     def rule(v):
@@ -184,6 +186,9 @@ def _stop(watch: _Watch, opts: ExactOptions):
         if max(abs(m["theta_min"]), abs(m["theta_max"])) > opts.theta_max:
             watch.change = ("amplitude",)
             return Stop("amplitude limit", True)
+        if known and known.joins(problem, v.u, v.p, opts.ds):
+            watch.change = ("joined",)
+            return Stop("joined a branch traced before", True)
         return None
     return rule
 
@@ -367,7 +372,8 @@ def _merge_start(problem, before, behind, k, ahead: float = 0.05):
     return new, start, zg, step
 
 
-def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction: int, opts: ExactOptions):
+def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction: int, opts: ExactOptions,
+                     known: KnownOrbits = KnownOrbits()):
     """The pieces of the branch from ``orbit`` in one direction and how it ended. Each
     piece after a sequence change starts with the grazing orbit in its own unknowns,
     and the piece before it ends with that orbit, so that every parameter value
@@ -379,15 +385,19 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         watch = _Watch()
         br = continuation(problem.continuation_problem(), u0, p0, _continuation_options(opts, problem),
                           direction=direction, tangent0=tangent0, monitor=_monitor(problem),
-                          events=_events(), stop=_stop(watch, opts))
+                          events=_events(), stop=_stop(watch, opts, problem, known))
         if br.end is End.START_FAILED:
             return pieces, (BranchEnd.START_FAILED, br.reason)
         pts = head + [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
         change = watch.change
-        if change is None or change[0] == "amplitude":
+        if change is None or change[0] in ("amplitude", "joined"):
             pieces.append(_Piece(problem, pts, _specials(br)))
-            end = BranchEnd.AMPLITUDE_LIMIT if change else _ENDS.get(br.end, BranchEnd.STEP_COLLAPSE)
-            return pieces, (end, br.reason)
+            if change is None:
+                return pieces, (_ENDS.get(br.end, BranchEnd.STEP_COLLAPSE), br.reason)
+            if change[0] == "amplitude":
+                return pieces, (BranchEnd.AMPLITUDE_LIMIT, br.reason)
+            return pieces, (BranchEnd.JOINED, f"{br.reason} at {problem.family.parameter} = "
+                            f"{pts[-1]['orbit'].value:.6g}")
         after = pts.pop()                           # beyond the grazing point: not an orbit of this sequence
         kind = {"split": "grazing_appears", "merge": "grazing_vanishes"}.get(change[0])
         before = _located_monitor(br, kind)
@@ -444,11 +454,15 @@ def _located_monitor(br, kind):
     return None
 
 
-def trace_orbits(problem: SwitchingProblem, orbit: SwitchingOrbit, options: ExactOptions = ExactOptions()) -> ExactBranch:
+def trace_orbits(problem: SwitchingProblem, orbit: SwitchingOrbit, options: ExactOptions = ExactOptions(),
+                 known: Sequence = ()) -> ExactBranch:
     """The branch of exact orbits through ``orbit`` (a certified solution of
-    ``problem``), continued both ways until each end's :class:`BranchEnd`."""
-    down, end_down = _trace_direction(problem, orbit, -1, options)
-    up, end_up = _trace_direction(problem, orbit, +1, options)
+    ``problem``), continued both ways until each end's :class:`BranchEnd`; an end that
+    reaches an orbit of one of the ``known`` branches (ExactBranch, traced before)
+    stops there (:attr:`BranchEnd.JOINED`)."""
+    index = KnownOrbits(known)
+    down, end_down = _trace_direction(problem, orbit, -1, options, index)
+    up, end_up = _trace_direction(problem, orbit, +1, options, index)
     rows, problems, sps = [], [], []
     for i, pc in enumerate(reversed(down)):
         problems.append(pc.problem)

@@ -46,35 +46,39 @@ def test_families_of_one_mode_over_overlapping_speeds_wait_for_each_other():
 
 
 class _Sized(_Family):
-    def __init__(self, mode, lo, hi, n):
+    def __init__(self, mode, lo, hi, hz, n):
         super().__init__(mode, lo, hi)
-        self.n = n
+        self.frequency_hz, self.n = np.array([hz, hz + 1.0]), n
 
     def __len__(self):
         return self.n
 
 
 class _InlineExecutor:
-    """Runs each job at submission and records the families in the order sent."""
+    """Runs each job at submission and records the families in the order sent, with
+    how many decided branches each carried."""
 
     def __init__(self):
         self.sent = []
 
     def submit(self, fn, *args):
         from concurrent.futures import Future
-        self.sent.append(args[4].n)
+        self.sent.append((args[4].n, len(args[6])))
         f = Future()
         f.set_result(fn(*args))
         return f
 
 
-def test_the_family_with_most_points_is_started_first_and_decisions_keep_the_families_order():
+def test_the_lowest_frequency_family_starts_first_and_carries_the_branches_decided():
+    """Ready families are sent lowest LCO frequency first; one sent after others were
+    decided carries their footprints; decisions keep the families' order."""
     from lco_continuation.hb.family_pool import trace_families
-    fams = [_Sized("mode 2 (2)", 30, 80, 12), _Sized("mode 2 (2)", 60, 150, 13),
-            _Sized("mode 3 (3)", 130, 180, 50), _Sized("mode 2 (1+3)", 275, 300, 127)]
+    fams = [_Sized("mode 2 (2)", 30, 80, 14.0, 1), _Sized("mode 2 (2)", 60, 150, 16.0, 2),
+            _Sized("mode 3 (3)", 130, 180, 50.0, 3), _Sized("mode 2 (1+3)", 275, 300, 30.0, 4)]
     ex, decided = _InlineExecutor(), []
     trace_families(lambda model, hinge, speeds, fam, options, out, log, checks: fam.n, ex, None, None,
-                   None, fams, None, lambda fam, lco, checks, logs: decided.append(lco), lambda fam: False)
+                   None, fams, None, lambda fam, lco, checks, logs: decided.append(lco), lambda fam: False,
+                   lambda: list(decided))
     # the second waits for the first (one mode, overlapping speeds); the others start at once
-    assert ex.sent == [127, 50, 12, 13]
-    assert decided == [12, 13, 50, 127]
+    assert ex.sent == [(1, 0), (4, 0), (3, 0), (2, 1)]
+    assert decided == [1, 2, 3, 4]
