@@ -151,3 +151,28 @@ def test_a_zero_length_return_at_an_ordinary_crossing_is_not_an_orbit(point):
     u, p = wrong.pack(orbit.x0, tau, orbit.value)
     assert np.max(np.abs(wrong.continuation_problem().residual(u, p))) < 1e-8
     assert "returns to its breakpoint the way it left it" in wrong.inadmissible(u, p)
+
+
+def test_a_point_between_two_orbits_of_a_known_branch_joins_it(point):
+    """periodic/joining.py: an orbit solved between two known orbits of one sequence lies
+    on their chord (it joins); one beyond them, or of another sequence, does not."""
+    from lco_continuation.periodic.joining import KnownOrbits
+
+    class Branch:                     # what KnownOrbits reads of an ExactBranch
+        def __init__(self, orbits):
+            self.orbits, self.piece = orbits, np.zeros(len(orbits), int)
+
+        def __len__(self):
+            return len(self.orbits)
+    _, _, _, _, _, problem, orbit = point
+    v = orbit.value
+    o = [problem.solve(orbit.x0, orbit.durations, v + dv, tol=1e-11) for dv in (0.0, 0.02, 0.01, 0.3)]
+    assert all(x is not None for x in o)
+    known = KnownOrbits([Branch((o[0], o[1]))])
+    step = 1e-3
+    assert known.joins(problem, *problem.pack(o[2].x0, o[2].durations, o[2].value), step)
+    assert not known.joins(problem, *problem.pack(o[3].x0, o[3].durations, o[3].value), step)
+    other = problem.with_sequence(SwitchingSequence(orbit.sequence.regions[::-1], orbit.sequence.levels,
+                                                    orbit.sequence.n_regions, orbit.sequence.mirror))
+    assert not known.joins(other, *other.pack(o[2].x0, o[2].durations, o[2].value), step)
+    assert not KnownOrbits([])
