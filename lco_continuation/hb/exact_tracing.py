@@ -46,9 +46,10 @@ BRANCHES_PER_FAMILY = 4
 
 def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
     """The family's branches of exact orbits, appended to ``out``. The first from its
-    seeds (none if that lies on a branch of ``out``: the family is another's); then
-    from its points outside the speed ranges its branches cover, by an orbit outside
-    them too and off the branches of ``out``, until none certifies or
+    seeds (where that lies on a branch of ``out``, the family is that branch's, and only
+    its points beyond that branch's speeds may seed); then from its points outside the
+    speed ranges its branches cover, by an orbit outside them too and off the branches
+    of ``out``, until none certifies or
     :data:`BRANCHES_PER_FAMILY` are traced; each ends where it joins a branch traced
     before it."""
     covered: List[tuple] = []
@@ -57,7 +58,10 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
     if seed is None:
         log(f"{_label(fam)}: no certified exact orbit at its seeds: no branch")
     elif any(_on(b, seed[1], tr) for b in out):
-        seed = None
+        # the family's seed lies on a branch traced before; its points beyond that
+        # branch's speeds may still hold orbits that no branch has
+        covered = [(float(np.min(b.speed)), float(np.max(b.speed))) for b in out if _on(b, seed[1], tr)]
+        seed = _further_seed(tr, fam, out, covered, tried)
     while seed is not None:
         problem, orbit = seed
         known = [b for lco in out if lco.exact is not None for b in lco.exact.branches]
