@@ -160,7 +160,7 @@ def _events():
             Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify, tol=1e-6)]
 
 
-def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: KnownOrbits):
+def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: Optional[KnownOrbits]):
     """The stop rule of one piece. A point beyond a grazing point is not an orbit of the
     piece's sequence: in the step to it only the grazing event is located (the others
     there are the switching problem's singular turn at grazing, or artefacts of that
@@ -186,7 +186,7 @@ def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: K
         if max(abs(m["theta_min"]), abs(m["theta_max"])) > opts.theta_max:
             watch.change = ("amplitude",)
             return Stop("amplitude limit", True)
-        if known and known.joins(problem, v.u, v.p, opts.ds):
+        if known is not None and known and known.joins(problem, v.u, v.p, opts.ds):
             watch.change = ("joined",)
             return Stop("joined a branch traced before", True)
         return None
@@ -373,7 +373,7 @@ def _merge_start(problem, before, behind, k, ahead: float = 0.05):
 
 
 def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction: int, opts: ExactOptions,
-                     known: KnownOrbits = KnownOrbits()):
+                     known: Optional[KnownOrbits] = None):
     """The pieces of the branch from ``orbit`` in one direction and how it ended. Each
     piece after a sequence change starts with the grazing orbit in its own unknowns,
     and the piece before it ends with that orbit, so that every parameter value
