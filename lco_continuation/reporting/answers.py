@@ -122,7 +122,7 @@ def _candidate(d: dict, windows, speed_start: float) -> Optional[dict]:
     else:
         kind = str(bound)
     return {"speed": float(speed), "branch": d.get("branch"), "method": method, "kind": kind,
-            "continuation_fold": d.get("continuation_fold")}
+            "continuation_fold": d.get("continuation_fold"), "exact_fold": fold}
 
 
 def _why(best: dict, windows) -> str:
@@ -134,8 +134,10 @@ def _why(best: dict, windows) -> str:
         return (f"the branch of exact orbits of LCO {b} ends at {v} (see its status): the lowest "
                 "LCO speed is at most this")
     if best["kind"] == "fold":
-        fold = best.get("continuation_fold")
+        fold, exact = best.get("continuation_fold"), best.get("exact_fold")
         same = f"; the continuation's fold on that branch is {quantity(fold, 'm/s')}" if fold else ""
+        if exact is not None:
+            same += f", the fold of its exact periodic orbits {quantity(exact, 'm/s')}"
         return (f"the minimum speed on the harmonic-balance equations of LCO {b} (IPOPT) is a fold "
                 f"of that family: no LCO of it exists below {v}{same}")
     if best["kind"] == "valid_speed_edge":

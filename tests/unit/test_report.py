@@ -23,6 +23,13 @@ def test_lowest_speed_is_a_fold_where_ipopt_ends_on_one():
     assert "fold" in a["reason"] and a["others"]["tang_rule"]["speed"] == 33.9
 
 
+def test_an_ipopt_fold_names_the_exact_orbits_fold_beside_it():
+    d = dict(_per_branch(1, 35.25, None, 35.25), exact_fold=35.29)
+    a = answers.lowest_lco_speed({"per_branch": [d]}, (), 10.0)
+    assert (a["speed"], a["method"], a["kind"]) == (35.25, "optimisation", "fold")
+    assert "the fold of its exact periodic orbits 35.29 m/s" in a["reason"]
+
+
 def test_lowest_speed_at_the_valid_edge_is_a_bound():
     low = {"per_branch": [_per_branch(1, 56.72, "speed_range"), _per_branch(3, 141.37, None, 141.37)]}
     a = answers.lowest_lco_speed(low, WINDOWS, 10.0)
