@@ -223,10 +223,9 @@ def interior_margin(flows, X, durations, sequence, breakpoints, samples: int = 6
         if not tau > 0:
             continue
         w = fl.weights(X[k])
-        t = segment_times(fl, w, tau, period, samples)
-        th_t, dth, _ = fl.theta(w, t)
         # |theta''| <= sum_j |w_j lam_j^2| max(1, e^(Re lam_j tau)) on the segment
         curvature = float(np.abs(w * fl.lam ** 2) @ np.maximum(1.0, np.exp(fl.lam.real * tau)))
+        t, th_t, dth = _lobes_resolved(fl, w, segment_times(fl, w, tau, period, samples), curvature)
         lo, hi = sequence.region_bounds(k, bp)
         for b, sg in ((hi, 1.0), (lo, -1.0)):
             if b is None:
@@ -246,6 +245,27 @@ def interior_margin(flows, X, durations, sequence, breakpoints, samples: int = 6
             if gaps[j] < best[0]:
                 best = (float(gaps[j]), k, float(ts[j]), int(sg))
     return best
+
+
+def _lobes_resolved(fl, w, t, curvature: float, depth: int = 10):
+    """The samples ``t`` with midpoints added (up to ``depth`` times) in every interval
+    where theta' keeps one sign at both ends but could change it twice in between: with
+    |theta''| <= ``curvature``, |theta'| stays above zero on [t_a, t_b] unless
+    |theta'_a| + |theta'_b| < curvature (t_b - t_a). (A switch into a region where theta'
+    is small starts the segment with such a lobe of a fast mode: a pair of extrema inside
+    one sample interval.) Returns (t, theta, theta') at the samples."""
+    th, d, _ = fl.theta(w, t)
+    for _ in range(depth):
+        h = np.diff(t)
+        hidden = (d[:-1] * d[1:] > 0) & (np.abs(d[:-1]) + np.abs(d[1:]) < curvature * h)
+        if not hidden.any():
+            break
+        mid = t[:-1][hidden] + 0.5 * h[hidden]
+        thm, dm, _ = fl.theta(w, mid)
+        order = np.argsort(np.concatenate([t, mid]), kind="stable")
+        t = np.concatenate([t, mid])[order]
+        th, d = np.concatenate([th, thm])[order], np.concatenate([d, dm])[order]
+    return t, th, d
 
 
 def _candidates(idx, gap, slope, dt, curvature: float, best: float) -> np.ndarray:

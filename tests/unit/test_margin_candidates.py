@@ -41,3 +41,34 @@ def test_the_nearest_extremum_is_always_a_candidate():
         assert set(fewer) <= set(kept)
         assert _candidates(idx, b - th, d, np.diff(t), curvature, -np.inf).size == 0
     assert dropped > 0
+
+
+class _Flow:
+    """theta = a slow descent plus a fast ripple whose slope nearly cancels it at t = 0
+    (a switch into a region where theta' is small): a local minimum and maximum both
+    inside the first of interior_margin's sample intervals."""
+
+    def theta(self, w, t, order=None):
+        t = np.asarray(t, float)
+        a, om = 2e-7, 2 * np.pi * 5000.0
+        th = -3.0 * t ** 2 - 0.004 * t + a * np.cos(om * t)
+        d = -6.0 * t - 0.004 - a * om * np.sin(om * t)
+        dd = -6.0 - a * om ** 2 * np.cos(om * t)
+        return (th, d, dd) if order is None else (th,)
+
+
+def test_a_pair_of_extrema_inside_one_sample_interval_is_resolved():
+    """periodic.certificate._lobes_resolved: the samples are refined where theta' keeps its
+    sign at both ends but the curvature bound allows it to change twice, so the
+    derivative's sign changes (the extrema's brackets) appear among the samples."""
+    from lco_continuation.periodic.certificate import _lobes_resolved
+    fl, t = _Flow(), np.linspace(0.0, 0.01, 21)                  # 5e-4 s apart
+    _, d, _ = fl.theta(None, t)
+    assert np.all(d < 0)                                          # the lobe is not sampled
+    curvature = 6.0 + 2e-7 * (2 * np.pi * 5000.0) ** 2
+    tr, _, dr = _lobes_resolved(fl, None, t, curvature)
+    dense = np.linspace(0.0, 0.01, 200001)
+    true_changes = np.count_nonzero(np.diff(np.sign(fl.theta(None, dense)[1])))
+    assert true_changes >= 2
+    assert np.count_nonzero(np.diff(np.sign(dr))) == true_changes
+    assert tr.size < 200 and set(t) <= set(tr)
