@@ -57,11 +57,12 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
     seed = _seed(tr, fam, _seed_points(fam, covered, tr.opts.seeds_per_family, tried))
     if seed is None:
         log(f"{_label(fam)}: no certified exact orbit at its seeds: no branch")
-    elif any(_on(b, seed[1], tr) for b in out):
-        # the family's seed lies on a branch traced before; its points beyond that
+    else:
+        # where the family's seed lies on a branch traced before, its points beyond that
         # branch's speeds may still hold orbits that no branch has
         covered = [(float(np.min(b.speed)), float(np.max(b.speed))) for b in out if _on(b, seed[1], tr)]
-        seed = _further_seed(tr, fam, out, covered, tried)
+        if covered:
+            seed = _further_seed(tr, fam, out, covered, tried)
     while seed is not None:
         problem, orbit = seed
         known = [b for lco in out if lco.exact is not None for b in lco.exact.branches]

@@ -63,8 +63,9 @@ def trace_families(trace: Callable, executor, model, hinge, speeds, families: Se
     def ready(j) -> bool:
         return all(i < decided for i in range(j) if _may_join(families[i], families[j]))
 
+    order = _cost_order(families)
     while decided < n:
-        for j in _cost_order(families):
+        for j in order:
             if j in started or not ready(j):
                 continue
             started.add(j)

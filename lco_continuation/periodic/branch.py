@@ -186,7 +186,7 @@ def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: O
         if max(abs(m["theta_min"]), abs(m["theta_max"])) > opts.theta_max:
             watch.change = ("amplitude",)
             return Stop("amplitude limit", True)
-        if known is not None and known and known.joins(problem, v.u, v.p, opts.ds):
+        if known and known.joins(problem, v.u, v.p, opts.ds):
             watch.change = ("joined",)
             return Stop("joined a branch traced before", True)
         return None

@@ -120,6 +120,10 @@ def segments(regions: RegionSet, sequence: SwitchingSequence, x0, tau, jacobian:
     return Segments(F, J, X, P)
 
 
+def _key(u, p) -> bytes:
+    return np.append(np.asarray(u, float), float(p)).tobytes()
+
+
 def same_way_returns(regions: RegionSet, sequence: SwitchingSequence, X, rtol: float = 1e-3) -> list:
     """The segments k that start and end on one breakpoint with theta crossing it the
     same way at both ends, each faster than ``rtol`` of the fastest crossing of the
@@ -179,6 +183,7 @@ class SwitchingProblem:
         self._col = np.concatenate([self.x_scale, np.full(m, self.t_scale), [self.p_scale]])
         self._row = np.concatenate([np.full(m, self.theta_scale), self.x_scale])
         self.n = N + m
+        self._last = (None, None)         # the last evaluation: (key of (u, p), Segments)
 
     def with_sequence(self, sequence: SwitchingSequence) -> "SwitchingProblem":
         """The same family and scales with another sequence (the region cache shared)."""
@@ -210,7 +215,19 @@ class SwitchingProblem:
         rs = self.regions(value)
         if not rs.ok:
             raise np.linalg.LinAlgError(f"closed-form region flow ill-conditioned at {value:.6g}")
-        return segments(rs, self.sequence, x0, tau, jacobian)
+        s = segments(rs, self.sequence, x0, tau, jacobian)
+        self._last = (_key(u, p), s)
+        return s
+
+    def _solution(self, u, p) -> Segments:
+        """The segments at ``(u, p)``: those of the last evaluation where it was there (a
+        converged correction ends on an evaluated point), else computed without the
+        Jacobian (the states and the product are the same either way)."""
+        key, s = self._last
+        if key == _key(u, p):
+            return s
+        x0, tau, value = self.unpack(u, p)
+        return segments(self.regions(value), self.sequence, x0, tau, jacobian=False)
 
     def _residual_and_jacobian(self, u, p):
         with np.errstate(over="ignore", invalid="ignore"):
@@ -222,8 +239,7 @@ class SwitchingProblem:
         a segment returning to its breakpoint the way it left (:func:`same_way_returns`)."""
         x0, tau, value = self.unpack(u, p)
         with np.errstate(over="ignore", invalid="ignore"):
-            s = segments(self.regions(value), self.sequence, x0, tau, jacobian=False)
-            bad = same_way_returns(self.regions(value), self.sequence, s.X)
+            bad = same_way_returns(self.regions(value), self.sequence, self._solution(u, p).X)
         return (f"segment {bad[0]} returns to its breakpoint the way it left it "
                 f"(duration {tau[bad[0]]:.3g} s)") if bad else ""
 
@@ -236,8 +252,8 @@ class SwitchingProblem:
     def orbit(self, u, p, residual: float = 0.0) -> SwitchingOrbit:
         """The :class:`SwitchingOrbit` at scaled ``(u, p)``."""
         x0, tau, value = self.unpack(u, p)
+        s = self._solution(u, p)
         rs = self.regions(value)
-        s = segments(rs, self.sequence, x0, tau, jacobian=False)
         return SwitchingOrbit(self.sequence, x0, tau, value, s.X, s.product, rs, float(residual))
 
     def _plain_newton(self, x0, tau, value, tol):
