@@ -9,12 +9,15 @@ is a pair whose real parts have opposite signs, or an unstable eigenvalue of the
 with no p-k root to compare (its mode outside the table there, a real eigenvalue or an
 aerodynamic lag root): the tabulated aerodynamics does not show that instability.
 Runs of disagreeing grid speeds are the windows; each end is moved to the located
-crossing (root locus or p-k) of the modes involved in the adjacent grid interval.
+crossing (root locus or p-k) of the modes involved in the adjacent grid interval. Each
+window carries the largest reduced frequency of its modes' root-locus branches over its
+grid speeds: above the box grid's resolved k (aero ``resolution.resolved_k``) the table
+itself is not to be trusted there (:func:`window_text`).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -30,15 +33,47 @@ TABLE_ONLY = "unstable_on_table_only"       # p-k unstable, model stable
 @dataclass(frozen=True)
 class ValidityWindow:
     """Speeds ``start``-``stop`` (m/s) where the model and the table disagree in the
-    way ``kind`` names, for the root-locus branches ``modes`` (their origin labels)."""
+    way ``kind`` names, for the root-locus branches ``modes`` (their origin labels);
+    ``reduced_frequency`` the largest k = |Im lambda| b_ref / U of those branches at the
+    window's grid speeds."""
 
     start: float
     stop: float
     kind: str
     modes: Tuple[str, ...]
+    reduced_frequency: Optional[float] = None
 
     def as_dict(self) -> dict:
-        return {"start": self.start, "stop": self.stop, "kind": self.kind, "modes": list(self.modes)}
+        return {"start": self.start, "stop": self.stop, "kind": self.kind, "modes": list(self.modes),
+                "reduced_frequency": self.reduced_frequency}
+
+
+def table_limits(results: dict) -> Tuple[Optional[float], Optional[int]]:
+    """(the box grid's resolved k, the fictitious-mass mode's number) from a run's
+    results.json sections ``aero.resolution`` and ``modes``; None where absent."""
+    def section(name):
+        v = results.get(name)
+        return v if isinstance(v, dict) else {}
+    resolved = (section("aero").get("resolution") or {}).get("resolved_k")
+    return resolved, section("modes").get("fm_spoiled_mode")
+
+
+def window_text(window: dict, resolved_k: Optional[float] = None,
+                spoiled_mode: Optional[int] = None) -> str:
+    """One line for a results.json validity window: its speeds, modes and kind, and why
+    the table may be the one in error there: the window's reduced frequency above the box
+    grid's ``resolved_k``, or its mode the fictitious-mass one (``spoiled_mode``, not a
+    physical mode)."""
+    why = []
+    k = window.get("reduced_frequency")
+    if k is not None and resolved_k is not None and k > resolved_k:
+        why.append(f"at k up to {k:.3g}, above the k <= {resolved_k:.3g} the box grid resolves: "
+                   f"the table is not resolved there")
+    if spoiled_mode is not None and f"mode {int(spoiled_mode)}" in window["modes"]:
+        why.append(f"mode {int(spoiled_mode)} is the fictitious-mass mode, not a physical one")
+    return (f"{window['start']:.2f}-{window['stop']:.2f} m/s, {', '.join(window['modes'])}: "
+            f"{window['kind'].replace('_', ' ')} (the state-space model against p-k on the table"
+            + "".join(f"; {w}" for w in why) + ")")
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,11 +139,11 @@ def _edges(U, i, j, crossings) -> Tuple[float, float]:
 
 
 def _windows(U, flags, crossings_of):
-    """Runs of speeds flagged for one kind: (start, stop, modes)."""
+    """Runs of speeds flagged for one kind: (start, stop, modes, grid indices)."""
     out = []
     for i, j in flag_runs(flags):
         modes = tuple(sorted(set().union(*flags[i:j + 1])))
-        out.append((*_edges(U, i, j, crossings_of(modes)), modes))
+        out.append((*_edges(U, i, j, crossings_of(modes)), modes, slice(i, j + 1)))
     return out
 
 
@@ -129,9 +164,15 @@ def check_validity(rl, pk) -> ValidityCheck:
     def crossings_of(modes):
         return ([c.speed for c in rl.crossings if labels[c.branch] in modes]
                 + [c.speed for c in pk.crossings if c.origin in modes])
+    kr = rl.reduced_frequency
+
+    def k_of(modes, rows):
+        cols = [j for j, lb in enumerate(labels) if lb in modes]
+        return float(np.max(kr[rows][:, cols])) if cols else None
     windows = []
     for kind in (MODEL_ONLY, UNCHECKED, TABLE_ONLY):
         flags = [f[kind] for f in per_speed]
-        windows += [ValidityWindow(a, b, kind, m) for a, b, m in _windows(U, flags, crossings_of)]
+        windows += [ValidityWindow(a, b, kind, m, k_of(m, rows))
+                    for a, b, m, rows in _windows(U, flags, crossings_of)]
     windows.sort(key=lambda w: (w.start, w.kind))
     return ValidityCheck(windows=tuple(windows), compared=compared, max_damping_difference=float(dg))

@@ -13,6 +13,7 @@ import math
 from typing import List, Optional, Sequence
 
 from .units import quantity, span
+from ..flutter.validity import table_limits, window_text
 
 from ..plotting.style import family_color, family_label, mode_label  # noqa: F401 (one source)
 
@@ -242,9 +243,9 @@ def warnings(results: dict, summary: Optional[dict] = None) -> List[str]:
     fl = results.get("flutter") if isinstance(results.get("flutter"), dict) else {}
     if fl.get("speed") is None and fl.get("reason"):
         out.append(f"Linear flutter: {fl['reason']}")
+    resolved_k, spoiled = table_limits(results)
     for w in ((fl.get("validity") or {}).get("windows") or []):
-        out.append(f"Linear flutter: {w['start']:.2f}-{w['stop']:.2f} m/s, {', '.join(w['modes'])}: "
-                   f"{w['kind'].replace('_', ' ')} (the state-space model against p-k on the table)")
+        out.append(f"Linear flutter: {window_text(w, resolved_k, spoiled)}")
     low = (summary or {}).get("lowest_lco_speed") or {}
     for key in ("artefact_warning", "note"):
         if low.get(key):

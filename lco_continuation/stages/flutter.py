@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 
 from ..flutter import flutter_analysis, log_stiffnesses
+from ..flutter.validity import table_limits, window_text
 
 
 def run(ctx) -> dict:
@@ -44,10 +45,10 @@ def _log_validity(ctx, validity) -> None:
     model is unstable and the table is not), or that they agree."""
     if validity is None:
         return
+    resolved_k, spoiled = table_limits(ctx.results)
     for w in validity["windows"]:
         warn = "warning: " if w["kind"] != "unstable_on_table_only" else ""
-        ctx.log(f"[flutter] {warn}{w['start']:.2f}-{w['stop']:.2f} m/s, {', '.join(w['modes'])}: "
-                f"{w['kind'].replace('_', ' ')} (state-space model against p-k on the table)")
+        ctx.log(f"[flutter] {warn}{window_text(w, resolved_k, spoiled)}")
     if not validity["windows"]:
         ctx.log(f"[flutter] validity: the state-space model's eigenvalues agree in stability with "
                 f"p-k on the table at every speed ({validity['pairs_compared']} pairs)")

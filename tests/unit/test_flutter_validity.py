@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lco_continuation.flutter import check_validity, flutter_analysis, pk_flutter, root_locus
-from lco_continuation.flutter.validity import MODEL_ONLY, TABLE_ONLY, UNCHECKED
+from lco_continuation.flutter.validity import MODEL_ONLY, TABLE_ONLY, UNCHECKED, table_limits, window_text
 from lco_continuation.model import AeroelasticModel
 
 SPEEDS = np.arange(1.05, 23.0, 0.5)       # 20 m/s (the flutter speed) not on the grid
@@ -78,3 +78,21 @@ def test_flutter_analysis_reports_the_check():
     sec = flutter_analysis(_model(-0.05), 0.0, SPEEDS).section()["validity"]
     assert [w["kind"] for w in sec["windows"]] == [MODEL_ONLY]
     assert sec["invalid_speeds"][0][0] == pytest.approx(20.0, abs=1e-3)
+
+
+def test_a_window_carries_its_reduced_frequency_and_says_when_the_table_is_not_resolved():
+    """The window of the first test lies at 20-23 m/s on DOF 2 (10 rad/s, lightly damped,
+    b_ref = 1): its largest k is 10 / U at its first grid speed, 20.55 m/s (to the
+    damping's 0.1 %). Its text names the box grid's resolved k only when k exceeds it, and
+    the fictitious-mass mode when that is the window's mode."""
+    w = _check(_model(-0.05)).windows[0]
+    first = SPEEDS[SPEEDS > 20.0][0]
+    assert w.reduced_frequency == pytest.approx(10.0 / first, rel=2e-3)
+    d = w.as_dict()
+    assert "not resolved" in window_text(d, resolved_k=0.3)
+    assert "not resolved" not in window_text(d, resolved_k=1.0)
+    assert "fictitious-mass" in window_text(d, spoiled_mode=1)
+    assert "fictitious-mass" not in window_text(d, spoiled_mode=2)
+    assert window_text(d).startswith(f"{w.start:.2f}-{w.stop:.2f} m/s, mode 1: unstable in model only")
+    assert table_limits({"aero": {"resolution": {"resolved_k": 1.5}}, "modes": {"fm_spoiled_mode": 8}}) == (1.5, 8)
+    assert table_limits({}) == (None, None)
