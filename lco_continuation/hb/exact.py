@@ -173,13 +173,16 @@ def _covered(at: OrbitAt) -> bool:
 
 def _best(per_branch, n: int, reason: str) -> tuple:
     """Per point the orbit of the branch matched nearest (orbits at the point's own
-    parameter before those projected next to a fold), else the first branch's reason."""
+    parameter before those projected next to a fold), else the reason of the branch
+    matched nearest among those whose ends do not leave the point out (the branch it
+    lies on says why it has no orbit there, not one that ends far from it)."""
     if not per_branch:
         return tuple(OrbitAt(None, None, (np.nan, np.nan), reason) for _ in range(n))
     out = []
     for ats in zip(*per_branch):
         good = [a for a in ats if a.orbit is not None]
-        out.append(min(good, key=lambda a: (a.projected, a.distance)) if good else ats[0])
+        out.append(min(good, key=lambda a: (a.projected, a.distance)) if good else
+                   min(ats, key=lambda a: (a.beyond_end, a.distance)))
     return tuple(out)
 
 

@@ -156,7 +156,7 @@ def _events():
     # 1e-9 of theta (the duration of a short excursion is ill-conditioned, of the order
     # of the square root of the corrector's tolerance: its values scatter there)
     return [Event("grazing_appears", lambda v: v.monitor["margin"], value_tol=1e-11),
-            Event("grazing_vanishes", lambda v: v.monitor["shortest"], value_tol=1e-5),
+            Event("grazing_vanishes", lambda v: v.monitor["shortest"], value_tol=VANISHED),
             Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify, tol=1e-6)]
 
 
@@ -171,6 +171,9 @@ def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: O
         m = v.monitor
         if m["shortest"] < 0:
             watch.change = ("merge", m["k_short"])
+            return vanishes
+        if m["margin"] < 0 and _at_vanished_excursion(m):
+            watch.change = ("merge", m["k_short"])      # its end crossing, not a new excursion
             return vanishes
         if m["margin"] < 0:
             k, t, side = m["margin_at"]
@@ -191,6 +194,26 @@ def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: O
             return Stop("joined a branch traced before", True)
         return None
     return rule
+
+
+#: an excursion shorter than this fraction of the period has vanished (the grazing
+#: event's location tolerance, :func:`_events`)
+VANISHED = 1e-5
+
+
+def _at_vanished_excursion(m, near: float = 1e-4) -> bool:
+    """Whether the margin's extremum beyond a breakpoint lies within ``near`` of the
+    period from the shortest excursion's ends, in the segment beside it, while that
+    excursion is shorter than :data:`VANISHED`: at zero length the excursion's return
+    crossing is ill-conditioned (its rate, of the order of the depth's square root,
+    can have either sign), so the segment after it may start on the wrong side of the
+    breakpoint. That is the excursion vanishing, not a new one appearing."""
+    ks, (k, t, _) = m["k_short"], m["margin_at"]
+    if ks is None or k is None or not m["shortest"] < VANISHED:
+        return False
+    dur = m["orbit"].durations
+    n, T = dur.size, float(np.sum(dur))
+    return bool((k == (ks + 1) % n and t < near * T) or (k == (ks - 1) % n and dur[k] - t < near * T))
 
 
 def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> ContinuationOptions:

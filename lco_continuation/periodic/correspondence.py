@@ -193,15 +193,28 @@ def _bracketed(branch, brk, E, point, value, peak, period, tol) -> OrbitAt:
     off = _off(g_peak, g_per, peak, period, tol, value)
     if off:
         return _rejected(branch, value, off)
-    sol = branch.problems[branch.piece[i]].solve((1 - wi) * a.x0 + wi * b.x0,
-                                                 (1 - wi) * a.durations + wi * b.durations, value)
     dpk = abs(branch.theta_peak[i + 1] - branch.theta_peak[i])
-    at = _checked(sol, g_peak, dpk)
-    if at is not None:
-        return at
+    for wg in _guess_weights(wi):
+        sol = branch.problems[branch.piece[i]].solve((1 - wg) * a.x0 + wg * b.x0,
+                                                     (1 - wg) * a.durations + wg * b.durations, value)
+        at = _checked(sol, g_peak, dpk)
+        if at is not None:
+            return at
+    near = nearest_special(branch, value, _TYPES)
+    where = f"; the nearest special point: {near.type} at {near.value:.6g}" if near is not None else ""
     return OrbitAt(None, None, (np.nan, np.nan),
-                   f"Newton at {value:.6g} from the exact branch's points {i}-{i + 1} did not converge to "
-                   f"their orbit; {why_not(branch, value)}")
+                   f"Newton at {value:.6g} from the exact branch's points {i}-{i + 1}, which bracket it, "
+                   f"did not converge to their orbit{where}")
+
+
+def _guess_weights(w: float) -> Tuple[float, ...]:
+    """Interpolation weights of Newton's start inside an interval at the fraction ``w``
+    of its parameter: linear, then as the square root from either end. Beside a grazing
+    point (a piece's first or last orbit, whose excursion has zero length) the
+    excursion's duration and the state grow as the square root of the parameter's
+    distance from it (di Bernardo et al., Piecewise-smooth Dynamical Systems, 2008, sec.
+    7.4), where a linear start can miss the orbit."""
+    return tuple(dict.fromkeys((w, float(np.sqrt(w)), float(1.0 - np.sqrt(1.0 - w)))))
 
 
 def _projected(branch, k, E, point, value, peak, period, tol) -> OrbitAt:
@@ -272,6 +285,10 @@ def _checked(sol, g_peak, dpk) -> Optional[OrbitAt]:
     if ok and abs(pk - g_peak) <= 2 * dpk + 1e-3 * pk:
         return OrbitAt(sol, floquet(sol.product, sol.sequence.mirror), rng)
     return None
+
+
+#: every special point's type (periodic.branch.ExactSpecialPoint)
+_TYPES = ("grazing", "fold", "branch_point", "period_doubling", "neimark_sacker", "symmetry_breaking")
 
 
 def nearest_special(branch, value: float, types: Sequence[str] = ("fold",)):

@@ -157,3 +157,29 @@ def test_a_point_beyond_the_exact_fold_reads_the_orbit_nearest_along_the_branch(
     assert f"{fold.value:.6g}" in at.reason
     # the orbit is a solution of its switching problem at its own speed
     assert at.orbit.residual <= 1e-8
+
+
+def test_orbits_beside_a_grazing_point_grow_their_excursion_as_the_square_root(section, branch):
+    """periodic.correspondence next to a grazing point where an excursion appears (the
+    first orbit of a piece, with a zero-length segment): the orbits read at 1 % and 4 %
+    of the next interval are certified solutions at those speeds, and the new
+    excursion's duration doubles between them, as the square root of the distance from
+    grazing (di Bernardo et al. 2008, sec. 7.4: for a linear field beside a grazing
+    tangency the penetration time scales as sqrt(U - U_g)), to 5 %."""
+    d = section[1].freeplay
+    starts = [i for i in range(1, len(branch) - 1)
+              if branch.piece[i] != branch.piece[i - 1] and branch.piece[i + 1] == branch.piece[i]
+              and np.any(branch.orbits[i].durations <= 1e-12 * branch.orbits[i].period)]
+    assert starts, "the section's branch has a grazing point where an excursion appears"
+    i = starts[0]
+    k = int(np.argmin(branch.orbits[i].durations))
+    taus = []
+    for w in (0.01, 0.04):
+        v = branch.value[i] + w * (branch.value[i + 1] - branch.value[i])
+        pk = (1 - w) * branch.theta_peak[i] + w * branch.theta_peak[i + 1]
+        per = (1 - w) * branch.orbits[i].period + w * branch.orbits[i + 1].period
+        at = orbits_along(branch, v, pk, per, 2.4, d)[0]
+        assert at.orbit is not None and not at.projected and at.orbit.value == pytest.approx(v, abs=1e-12)
+        assert at.orbit.residual <= 1e-8
+        taus.append(at.orbit.durations[k])
+    assert taus[1] / taus[0] == pytest.approx(2.0, rel=0.05)

@@ -176,3 +176,35 @@ def test_a_point_between_two_orbits_of_a_known_branch_joins_it(point):
                                                     orbit.sequence.n_regions, orbit.sequence.mirror))
     assert not known.joins(other, *other.pack(o[2].x0, o[2].durations, o[2].value), step)
     assert not KnownOrbits([])
+
+
+def test_a_margin_beside_a_vanished_excursion_is_that_excursion_vanishing():
+    """periodic.branch's stop rule: the reference wing's LCO 1 at 154.583 m/s (exact
+    branches alone) had an excursion of 7.3e-8 s (2.5e-6 of the period) whose return
+    crossing, ill-conditioned at zero length, went the wrong way, so the next segment
+    started beyond the other gap edge (the margin's extremum 3.2e-7 s into it, mirrored).
+    That is the excursion vanishing (a merge), not a new excursion (a split, which has
+    no solution there); the same margin elsewhere, or beside a longer excursion, is a
+    new excursion."""
+    from types import SimpleNamespace
+
+    from lco_continuation.periodic.branch import ExactOptions, _at_vanished_excursion, _stop, _Watch
+    dur = np.array([2.70662e-2, 1.41124e-3, 2.45893e-4, 7.26816e-8])
+    T = dur.sum()
+
+    def mon(k_short, margin_at, shortest):
+        return {"k_short": k_short, "margin_at": margin_at, "shortest": shortest, "margin": -1e-12,
+                "orbit": SimpleNamespace(durations=dur), "certified": 1.0, "theta_min": -1.0,
+                "theta_max": 1.0, "uncertified_segment": None}
+    wing = mon(3, (0, 3.19274e-7, 1), dur[3] / T)
+    assert _at_vanished_excursion(wing)
+    assert _at_vanished_excursion(mon(1, (0, dur[0] - 1e-7, 1), 1e-6))          # before it, at the end
+    assert not _at_vanished_excursion(mon(3, (0, 3.19274e-7, 1), 1e-3))        # the excursion is not at zero length
+    assert not _at_vanished_excursion(mon(3, (1, 3.19274e-7, 1), dur[3] / T))  # not beside it
+    assert not _at_vanished_excursion(mon(3, (0, 0.5 * dur[0], 1), dur[3] / T))  # far from its end
+    watch = _Watch()
+    stop = _stop(watch, ExactOptions(), None, None)(SimpleNamespace(monitor=wing, u=None, p=None))
+    assert watch.change == ("merge", 3) and stop is not None
+    far = mon(3, (0, 0.5 * dur[0], 1), dur[3] / T)
+    _stop(watch, ExactOptions(), None, None)(SimpleNamespace(monitor=far, u=None, p=None))
+    assert watch.change[0] == "split"
