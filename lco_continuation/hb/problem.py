@@ -391,10 +391,13 @@ class HarmonicBalance:
         q = self.coefficients(u)
         w = self.omega(u)
         val = self.parameter_value(p)
-        if self.backend == "numpy":
-            r, J = self._numpy_residual_and_jacobian(q, w, p)
-        else:
-            r, J = self._casadi_residual_and_jacobian(q, w, val, p)
+        # a diverging Newton iterate overflows to inf/NaN, which the continuation's
+        # finiteness test reports as a failed correction: no floating-point warnings
+        with np.errstate(over="ignore", invalid="ignore"):
+            if self.backend == "numpy":
+                r, J = self._numpy_residual_and_jacobian(q, w, p)
+            else:
+                r, J = self._casadi_residual_and_jacobian(q, w, val, p)
         ts = self.theta_scale
         scale = np.concatenate([np.full(self.n_q - 1, ts), [self.omega_scale, self.parameter_scale]])
         return r / ts, J * scale[None, :] / ts
