@@ -33,7 +33,8 @@ def trace_branches(model, hinge, speeds: Sequence[float], options: TraceOptions 
     numerical trouble; each branch records its H and the errors found
     (``harmonic_convergence``; ``hb_error``; :func:`chosen_harmonics`); the ladder
     stops where a larger H brings no improvement (:func:`_stalled`). Where
-    the ladder ends before 1 %, the branch of the H that came closest is kept and its
+    the ladder ends before 1 %, the branch of the H that came closest (of those with an
+    exact orbit at all but 1 % of their points, where there are any) is kept and its
     ``hb_error`` says how far it is: its reported theta_peak, period, state and
     stability are the exact orbit's in any case."""
     from ..nonlinear.describing import describing_function_branches
@@ -247,13 +248,22 @@ def _stalled(candidates) -> bool:
     return bool(b0.completed and b1.completed and e0 >= 0 and e1 >= e0)
 
 
-def chosen_harmonics(candidates, branch_tol: float = 0.01):
+def chosen_harmonics(candidates, branch_tol: float = 0.01, uncovered: float = 0.01):
     """Of the branches traced up the harmonic ladder, ``[(error, LCOBranch), ...]`` in the
     order tried (error: :func:`hb_error`, -1 where unknown), the one kept: branches
     traced to their ends before those stopped on numerical trouble; among them the last
-    within ``branch_tol``, else the one that came closest."""
+    within ``branch_tol``, else, of those with an exact orbit at all but ``uncovered``
+    of their points (the error is measured on those only), the one that came
+    closest."""
     def key(item):
         j, (err, lco) = item
         within = err <= branch_tol
-        return (not lco.completed, not within, 0.0 if within else err, -j)
+        return (not lco.completed, not within, not within and _uncovered(lco) > uncovered,
+                0.0 if within else err, -j)
     return min(enumerate(candidates), key=key)[1][1]
+
+
+def _uncovered(lco) -> float:
+    """The fraction of the branch's points without an exact orbit."""
+    n = len(lco)
+    return float(1.0 - np.sum(lco.has_exact_orbit) / n) if n else 1.0
