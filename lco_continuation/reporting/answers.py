@@ -261,6 +261,20 @@ def warnings(results: dict, summary: Optional[dict] = None) -> List[str]:
     return out
 
 
+def without_exact_orbits(results: dict) -> List[str]:
+    """Per balance branch, its points without an exact periodic orbit and why (the
+    located bifurcation or the end of the exact branch that bounds them)."""
+    out = []
+    for b in results.get("branches") or [] if isinstance(results.get("branches"), list) else []:
+        pts = b.get("points") or []
+        miss = sum(1 for p in pts if b.get("method") == "harmonic_balance" and not p.get("exact_orbit"))
+        if miss:
+            why = (b.get("exact_orbits") or {}).get("reasons") or {}
+            out.append(f"LCO {b.get('id')}: {miss} of {len(pts)} points (the balance's values are shown "
+                       "there)" + "".join(f"; {r} ({n} point{'s' if n > 1 else ''})" for r, n in why.items()))
+    return out
+
+
 def unconverged(results: dict, summary: Optional[dict] = None) -> List[str]:
     """Solvers that stopped short of their tolerance, with their own message."""
     out = []
@@ -268,15 +282,14 @@ def unconverged(results: dict, summary: Optional[dict] = None) -> List[str]:
     if rfa and rfa.get("converged") is False:
         out.append("Rational approximation: the final least-squares refit stopped before its "
                    f"tolerance (converged: false); its record: {rfa.get('message', '')}")
+    status = rfa.get("lag_optimization_status")
+    if status and status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+        out.append(f"Rational approximation: IPOPT on the lag roots ended with {status} (the fit is the "
+                   "iterate it stopped at, not a converged optimum: another machine's round-off gives "
+                   "a slightly different fit)")
     for d in ((summary or {}).get("lowest_lco_speed") or {}).get("per_branch") or []:
         if not d.get("success"):
             out.append(f"Lowest LCO speed on LCO {d.get('branch')}: IPOPT {d.get('status')}")
-    for b in results.get("branches") or [] if isinstance(results.get("branches"), list) else []:
-        pts = b.get("points") or []
-        miss = sum(1 for p in pts if b.get("method") == "harmonic_balance" and not p.get("exact_orbit"))
-        if miss:
-            out.append(f"LCO {b.get('id')}: {miss} of {len(pts)} points without an exact periodic "
-                       "orbit (the balance's values are shown there)")
     for s in results.get("simulations") or [] if isinstance(results.get("simulations"), list) else []:
         st = s.get("status")
         if st and st != "completed":

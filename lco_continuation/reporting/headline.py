@@ -130,4 +130,5 @@ def render(results: dict, case: dict, summary: Optional[dict], record: Optional[
         "<h3>LCO families</h3>" + family_table(results, freeplay_rad)
         if isinstance(results.get("branches"), list) else "",
         box("Warnings", warn), box("Solvers that did not converge", unconv),
+        box("Points without an exact periodic orbit", answers.without_exact_orbits(results)),
         stage_times(record)])

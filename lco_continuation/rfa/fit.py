@@ -285,11 +285,13 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
            f"alternating least squares stopped after {it} iterations "
            f"(relative cost change still above {tol:g})")
     optimized = False
+    status = ""
     P2fix = None
     if optimize_lags:
         note(f"IPOPT on the lag roots (at most {optimize_iterations} iterations)")
         res = optimize_lag_roots(prob, R, P1, P2, D, E, max_iter=optimize_iterations,
                                  dissipative=dissipative)
+        status = res.status
         if dissipative or res.cost < hist[-1]:
             note("least squares with the optimized roots")
             R, D = res.R, res.D
@@ -315,7 +317,7 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
         return RFAModel("minimum_state", P1, P2, prob.P3, D[:, order], E[order], R[order],
                         prob.k, prob.Q, w, exact_k=prob.exact_k, lags_optimized=optimized,
                         iterations=it, converged=conv, message=msg, history=tuple(hist),
-                        normalization=normalization)
+                        normalization=normalization, optimizer_status=status)
     best = model(P1, P2, D, E, prob.w, it, conv, hist, msg)
     w = prob.w.copy()
     cur = best

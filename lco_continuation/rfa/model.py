@@ -46,7 +46,8 @@ class RFAModel:
     """A fitted rational approximation of tabulated GAFs ``Q`` (nk, n, n) at reduced
     frequencies ``k`` (nk,), with the coefficient matrices, the fit ``weights`` (nk,),
     how it was made (``method``, ``exact_k``, ``lags_optimized``, ``iterations``,
-    ``converged``, ``message``) and the error ``normalization`` (:func:`error_scale`)."""
+    ``converged``, ``message``; ``optimizer_status`` IPOPT's return status where the lag
+    roots were optimized) and the error ``normalization`` (:func:`error_scale`)."""
 
     method: str
     P1: np.ndarray
@@ -65,6 +66,7 @@ class RFAModel:
     message: str = ""
     history: tuple = field(default=())
     normalization: str = "element"
+    optimizer_status: str = ""
 
     def __post_init__(self):
         for nm in ("P1", "P2", "P3", "D", "E", "R", "k", "Q", "weights"):
@@ -141,6 +143,7 @@ class RFAModel:
             "iterations": self.iterations,
             "converged": self.converged,
             "message": self.message,
+            "lag_optimization_status": self.optimizer_status or None,
         }
 
     def arrays(self) -> dict:

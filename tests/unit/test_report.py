@@ -113,3 +113,22 @@ def test_aero_resolution_warning_is_a_report_warning():
     assert f"Aerodynamics: {text}" in answers.warnings({"aero": {"resolution_warning": text}})
     assert not any(w.startswith("Aerodynamics") for w in
                    answers.warnings({"aero": {"resolution_warning": None, "boxes_per_wavelength": 15.9}}))
+
+
+def test_points_without_an_exact_orbit_are_listed_with_their_reason_not_as_solver_failures():
+    """A balance point beyond a located grazing end has no exact orbit for a reason that
+    names the bifurcation: the report lists it apart from the solvers that did not
+    converge, with that reason; IPOPT stopped at its iteration limit on the lag roots is
+    such a solver."""
+    why = "beyond the end of the exact branch at 155.175 (grazing: no excursion left beyond a breakpoint)"
+    pts = [{"speed": 150.0, "exact_orbit": True}, {"speed": 155.18, "exact_orbit": False}]
+    res = {"branches": [{"id": 1, "method": "harmonic_balance", "points": pts,
+                         "exact_orbits": {"points": 2, "with_orbit": 1, "reasons": {why: 1}}}],
+           "rfa": {"converged": True, "lag_optimization_status": "Maximum_Iterations_Exceeded"}}
+    lines = answers.without_exact_orbits(res)
+    assert lines == [f"LCO 1: 1 of 2 points (the balance's values are shown there); {why} (1 point)"]
+    unconv = answers.unconverged(res)
+    assert not any("exact" in u for u in unconv)
+    assert any("Maximum_Iterations_Exceeded" in u for u in unconv)
+    res["rfa"]["lag_optimization_status"] = "Solve_Succeeded"
+    assert answers.unconverged(res) == []

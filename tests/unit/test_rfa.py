@@ -71,6 +71,10 @@ def test_optimized_lags_find_the_true_roots():
     assert plain.max_error > 1e-3
     assert opt.max_error < 1e-6
     assert np.sort(opt.R) == pytest.approx(np.sort(R), rel=1e-4)
+    # IPOPT's return status is recorded (results.json rfa.lag_optimization_status)
+    assert opt.optimizer_status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert opt.summary()["lag_optimization_status"] == opt.optimizer_status
+    assert plain.summary()["lag_optimization_status"] is None
 
 
 def test_minimum_state_beats_roger_at_equal_state_count(section_Q):
