@@ -12,10 +12,10 @@ same speed: beside a fold theta_peak at a given speed is ill-conditioned (a poin
 between the exact fold and the exact-only branch's nearest point has no segment that
 brackets its speed). A balance point above every exact-only orbit's theta_peak at its
 frequency (both trace to the case's amplitude limit, and the balance's last point lies
-one step beyond it) is counted apart. Prints per balance branch the points within ``--tol``, the largest
-and median distance and the balance's own stated error (``hb_theta_peak_error``: the
-acceptance is the exact-only curve within the balance's error), and each exact-only
-branch's speeds and how it ended. Exit status 1 if a point lies farther than the
+one step beyond it) is counted apart. Prints per balance branch the points within
+``--tol``, the largest and median distance and the balance's own stated error
+(``hb_theta_peak_error``: the acceptance is the exact-only curve within the balance's
+error), and each exact-only branch's speeds and how it ended. Exit status 1 if a point lies farther than the
 balance's error from every exact-only branch.
 """
 from __future__ import annotations
@@ -96,10 +96,13 @@ def compare(balance: list, exact: list, tol: float) -> bool:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("balance_run", type=Path)
-    ap.add_argument("exact_run", type=Path)
-    ap.add_argument("--tol", type=float, default=1e-3)
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n")[2],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("balance_run", type=Path, help="output directory of `lco run` on the case (harmonic balance)")
+    ap.add_argument("exact_run", type=Path,
+                    help="output directory of `lco run` on the case with branches: {method: exact}")
+    ap.add_argument("--tol", type=float, default=1e-3,
+                    help="distance counted as agreement in the summary (default 1e-3)")
     a = ap.parse_args(argv)
     return 0 if compare(_branches(a.balance_run, "harmonic_balance"), _branches(a.exact_run, "exact"), a.tol) else 1
 

@@ -5,10 +5,12 @@ linear results, the typical section) into a temporary directory: every row of it
 digits, the gap to 0.01 %) must be the committed page's row, and every table of the
 machine-readable twin docs/validation.json must be there with the same quantities.
 
-The page's digits are the comparison, not the unrounded numbers: the reference wing's
-RFA ends at IPOPT's iteration limit (rfa/optimize.py), so its flutter speed differs
-between machines in the fifth digit (202.068 and 202.102 m/s at K = 1000 on two
-machines' libraries), below what the page prints.
+The page's digits are the comparison, not the unrounded numbers, and a row that differs
+in its digits must agree in each of its numbers to 0.1 % (the gap column's to 0.15
+percentage points): the reference wing's RFA ends at IPOPT's iteration limit
+(rfa/optimize.py), so its results follow the machine's round-off, by up to 5e-4
+(root-locus flutter at K = 1000: 200.3 m/s and 200.2 m/s on two machines; Fig. 5's
+second minimum 135.6 and 135.7 m/s), in the fourth digit the page prints.
 Regression test: the committed numbers are our own; the published ones they are set
 beside are in the same file. If it fails after a deliberate change, regenerate with
 ``python scripts/make_validation.py``."""
@@ -49,4 +51,23 @@ def test_validation_page_matches_the_code(tmp_path):
         title = table["title"]
         assert title in committed and title in page, f"new table {title!r}: regenerate the page"
         assert [a["quantity"] for a in committed[title]["rows"]] == [b["quantity"] for b in table["rows"]]
-        assert fresh_page[title] == page[title], title
+        assert len(fresh_page[title]) == len(page[title]), title
+        for a, b in zip(fresh_page[title], page[title]):
+            assert a == b or _close(a, b), f"{title}: {a} against the page's {b}"
+
+
+_NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def _close(fresh: str, page: str, rtol: float = 1e-3, gap_atol: float = 0.15) -> bool:
+    """Two printed rows the same but for their numbers, each within ``rtol`` (the gap
+    column's, in percent, within ``gap_atol``)."""
+    a, b = fresh.split("|"), page.split("|")
+    if len(a) != len(b) or _NUMBER.sub("#", fresh) != _NUMBER.sub("#", page):
+        return False
+    for k, (ca, cb) in enumerate(zip(a, b)):
+        for x, y in zip((float(v) for v in _NUMBER.findall(ca)), (float(v) for v in _NUMBER.findall(cb))):
+            tol = gap_atol if k == 4 else rtol * max(abs(x), abs(y))
+            if abs(x - y) > tol:
+                return False
+    return True

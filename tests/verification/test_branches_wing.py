@@ -124,8 +124,10 @@ def test_lco3_has_an_exact_orbit_at_every_point(wing, lco3):
 
 def test_lco1_symmetry_breaking_pitchfork(wing, reference_wing_rfa):
     """Between two symmetry-breaking points of LCO 1 (reported where the half-period
-    map's multiplier passes +1; with the default 12-lag fit near 144.7 and 149.1 m/s,
-    located on its exact branch, so at a fixed H = 21), the symmetric orbit
+    map's multiplier passes +1, located on its exact branch, so at a fixed H = 21; with
+    the default 12-lag fit, which ends at IPOPT's iteration limit and so follows the
+    machine's round-off, near 144.7 and 149.1 m/s on one machine and 144.9 and 152.5 m/s
+    on another: the first two between 140 and 155 m/s), the symmetric orbit
     (theta(t + T/2) = -theta(t)) is unstable through a real multiplier above 1, and a
     stable asymmetric LCO exists: time integration (exact flow) from the perturbed
     symmetric orbit settles on it; it is a periodic orbit of the exported model (DOP853,
@@ -141,10 +143,15 @@ def test_lco1_symmetry_breaking_pitchfork(wing, reference_wing_rfa):
                             df=replace(df, families=(fam,)))
     b = brs[0]
     bps = sorted(sp["speed"] for sp in b.special_points if sp["type"] == "symmetry_breaking")
-    pair = [(u1, u2) for u1, u2 in zip(bps[:-1], bps[1:]) if 140 < u1 < u2 < 152]
+    pair = [(u1, u2) for u1, u2 in zip(bps[:-1], bps[1:]) if 140 < u1 < u2 < 155]
     assert pair, bps
-    U = 0.5 * sum(pair[0])
-    i = int(np.argmin(np.abs(b.speed - U)))
+    # the branch's point between the pair nearest its middle, at that point's own speed
+    # (the branch may have few points there: shooting starts from its orbit)
+    u1, u2 = pair[0]
+    inside = np.flatnonzero((b.speed > u1) & (b.speed < u2))
+    assert inside.size, (u1, u2)
+    i = int(inside[np.argmin(np.abs(b.speed[inside] - 0.5 * (u1 + u2)))])
+    U = float(b.speed[i])
     flow = ExactFlow(piecewise_system(model, U, hinge))
     sym = shoot(flow, b.state0[i], b.period[i])
     assert sym.converged and not sym.stable

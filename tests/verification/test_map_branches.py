@@ -48,7 +48,16 @@ def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False, st
 
 
 def test_map_lcos_lie_on_hb_branches(results):
-    _check_map_lcos_on_branches(*results, n_min=10)
+    """Map speeds within 1 % of a branch's Neimark-Sacker point are left out: there the
+    LCO's largest Floquet modulus is within about 1 % of 1 (0.98-1.03 at 11.6-12.2 m/s
+    beside the high-frequency LCO's 11.94 m/s), the approach to it takes longer than
+    the 10 s record, and whether the record's end counts as 'lco' (at 12.0 m/s: a
+    transient at 1.69 delta, 3 % above the LCO) follows the machine's round-off."""
+    _, res = results
+    ns = [sp["speed"] for b in res["branches"] if b["method"] == "harmonic_balance"
+          for sp in b["special_points"] if sp["type"] == "neimark_sacker"]
+    assert ns, "the section's branches have Neimark-Sacker points"
+    _check_map_lcos_on_branches(*results, n_min=10, skip_speed=lambda U: any(abs(U - v) <= 0.01 * v for v in ns))
 
 
 @pytest.fixture(scope="module")
