@@ -36,8 +36,49 @@ def trace_exact_branches(model, hinge, speeds: Sequence[float], options: TraceOp
     tr = _Tracer(model, hinge, opts, speeds)
     out: List[LCOBranch] = []
     for fam in df.families:
+        start = len(out)
         _family_branches(tr, fam, out, log)
-    return out
+        out[start:] = _without_contained(out[start:], opts.amplitude_max * tr.delta, log)
+    return [b if b.id == i + 1 else replace(b, id=i + 1) for i, b in enumerate(out)]
+
+
+def _without_contained(branches: List[LCOBranch], theta_max: float, log) -> List[LCOBranch]:
+    """A family's branches less those lying over their whole length (up to the
+    amplitude limit ``theta_max``, rad) on a later one of the family (a further branch
+    seeded beyond an earlier one's end may trace it again where its orbits' switching
+    sequences are written differently, so that it does not join it)."""
+    keep = []
+    for i, b in enumerate(branches):
+        host = next((o for o in branches[i + 1:] if contained(_curve(b), _curve(o), theta_max=theta_max)), None)
+        if host is None:
+            keep.append(b)
+        else:
+            log(f"branch {b.id} ({b.family}) lies on branch {host.id} over its whole length "
+                f"({np.min(b.speed):.6g}-{np.max(b.speed):.6g} m/s): left out")
+    return keep
+
+
+def _curve(lco: LCOBranch) -> np.ndarray:
+    return np.column_stack([lco.parameter_value, lco.theta_peak, lco.frequency_hz])
+
+
+def contained(a: np.ndarray, b: np.ndarray, tol: float = 1e-4, theta_max: float = np.inf) -> bool:
+    """Every point of the curve ``a`` (n, 3: parameter, theta_peak, frequency) lies
+    within ``tol`` of the polyline ``b`` in the plane scaled by the point's own parameter
+    and theta_peak, on a segment whose frequency is within 1 % of the point's; points
+    beyond ``theta_max`` (a branch's last point, one step past the amplitude limit) are
+    not asked to."""
+    if len(a) == 0 or len(b) < 2:
+        return False
+    s, d = b[:-1], np.diff(b, axis=0)
+    for q in a[a[:, 1] <= theta_max]:
+        X, D = s[:, :2] / q[:2], d[:, :2] / q[:2]
+        t = np.clip(np.einsum("ij,ij->i", 1.0 - X, D) / np.maximum(np.einsum("ij,ij->i", D, D), 1e-300), 0, 1)
+        dist = np.linalg.norm(X + t[:, None] * D - 1.0, axis=1)
+        near = dist[np.abs(s[:, 2] - q[2]) <= 0.01 * q[2]]
+        if not near.size or near.min() > tol:
+            return False
+    return True
 
 
 #: the most branches of exact orbits one describing-function family seeds

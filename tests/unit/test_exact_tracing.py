@@ -121,3 +121,32 @@ def test_further_seeds_lie_outside_the_covered_speeds_nearest_first():
     assert picks == [2, 7, 1, 8, 0, 9, 10]                           # 120 (8 off), 170 (9), ...
     assert _seed_points(fam, [(128.0, 161.0)], 3, {2, 7}) == [1, 8, 0]
     assert _seed_points(fam, [(100.0, 200.0)], 8, set()) == []
+
+
+def test_a_branch_over_a_later_one_is_contained():
+    """exact_tracing.contained: a curve lying on another within 1e-4 in the point's own
+    scaled plane (and 1 % in frequency) is contained; shifted by 1e-3 in theta_peak,
+    at another frequency, or reaching beyond the other's end, it is not (the a = 0.2
+    wing's flutter-mode family: a further branch retraced the first one's 275.16-276.52
+    m/s, which is then left out)."""
+    from lco_continuation.hb.exact_tracing import contained
+    s = np.linspace(0.0, 1.0, 400)
+    later = np.column_stack([275.0 + 4.0 * s, 0.01 * (1.0 + s + 0.3 * np.sin(9 * s)), 30.0 + s])
+    part = later[40:120] + np.array([0.0, 0.0, 0.0])
+    sub = 0.5 * (part[:-1] + part[1:])            # between the later branch's points
+    assert contained(sub, later)
+    assert not contained(sub * np.array([1.0, 1.001, 1.0]), later)
+    assert not contained(sub + np.array([0.0, 0.0, 3.0]), later)
+    beyond = np.vstack([sub, [[280.0, 0.03, 31.0]]])
+    assert not contained(beyond, later)
+    assert not contained(later, sub)
+
+
+def test_a_point_past_the_amplitude_limit_need_not_lie_on_the_later_branch():
+    from lco_continuation.hb.exact_tracing import contained
+    s = np.linspace(0.0, 1.0, 400)
+    later = np.column_stack([275.0 + 4.0 * s, 0.01 * (1.0 + s), 30.0 + s])
+    sub = 0.5 * (later[40:120][:-1] + later[40:120][1:])
+    past = np.vstack([[[275.1, 0.0305, 30.02]], sub])      # one step beyond 0.03 rad
+    assert not contained(past, later)
+    assert contained(past, later, theta_max=0.03)
