@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lco_continuation.hb.exact_tracing import curve_distance as _distance
+
 
 def _branches(run: Path, method: str) -> list:
     """The branches of ``run``'s results.json traced by ``method``."""
@@ -46,17 +48,9 @@ def _polyline(branch) -> np.ndarray:
 
 
 def curve_distance(line: np.ndarray, point: np.ndarray) -> float:
-    """Distance of ``point`` (speed, theta_peak, frequency) from the polyline ``line``
-    in the plane scaled by the point's speed and theta_peak, over the segments whose
-    start lies within 10 % of its frequency (inf where none)."""
-    if len(line) < 2:
-        return float(np.inf)
-    X = line[:, :2] / point[:2]
-    a, d = X[:-1], np.diff(X, axis=0)
-    t = np.clip(np.einsum("ij,ij->i", 1.0 - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
-    dist = np.linalg.norm(a + t[:, None] * d - 1.0, axis=1)
-    same = np.abs(line[:-1, 2] - point[2]) <= 0.1 * point[2]
-    return float(np.min(np.where(same, dist, np.inf)))
+    """The point's distance from an exact-only polyline, over its segments within 10 % of
+    the point's frequency (lco_continuation.hb.exact_tracing.curve_distance)."""
+    return _distance(line, point, frequency_tol=0.1)
 
 
 def _highest(lines, point) -> float:

@@ -64,21 +64,27 @@ def _curve(lco: LCOBranch) -> np.ndarray:
 
 def contained(a: np.ndarray, b: np.ndarray, tol: float = 1e-4, theta_max: float = np.inf) -> bool:
     """Every point of the curve ``a`` (n, 3: parameter, theta_peak, frequency) lies
-    within ``tol`` of the polyline ``b`` in the plane scaled by the point's own parameter
-    and theta_peak, on a segment whose frequency is within 1 % of the point's; points
-    beyond ``theta_max`` (a branch's last point, one step past the amplitude limit) are
-    not asked to."""
+    within ``tol`` of the polyline ``b`` (:func:`curve_distance`, frequencies within
+    1 %); points beyond ``theta_max`` (a branch's last point, one step past the
+    amplitude limit) are not asked to."""
     if len(a) == 0 or len(b) < 2:
         return False
-    s, d = b[:-1], np.diff(b, axis=0)
-    for q in a[a[:, 1] <= theta_max]:
-        X, D = s[:, :2] / q[:2], d[:, :2] / q[:2]
-        t = np.clip(np.einsum("ij,ij->i", 1.0 - X, D) / np.maximum(np.einsum("ij,ij->i", D, D), 1e-300), 0, 1)
-        dist = np.linalg.norm(X + t[:, None] * D - 1.0, axis=1)
-        near = dist[np.abs(s[:, 2] - q[2]) <= 0.01 * q[2]]
-        if not near.size or near.min() > tol:
-            return False
-    return True
+    return all(curve_distance(b, q) <= tol for q in a[a[:, 1] <= theta_max])
+
+
+def curve_distance(line: np.ndarray, point: np.ndarray, frequency_tol: float = 0.01) -> float:
+    """Distance of ``point`` (parameter, theta_peak, frequency) from the polyline
+    ``line`` (n, 3) in the plane scaled by the point's own parameter and theta_peak, over
+    the segments whose start lies within ``frequency_tol`` of its frequency (inf where
+    none). Beside a fold, theta_peak at a given parameter is ill-conditioned; this
+    distance is not."""
+    if len(line) < 2:
+        return float(np.inf)
+    X, D = line[:-1, :2] / point[:2], np.diff(line[:, :2], axis=0) / point[:2]
+    t = np.clip(np.einsum("ij,ij->i", 1.0 - X, D) / np.maximum(np.einsum("ij,ij->i", D, D), 1e-300), 0, 1)
+    dist = np.linalg.norm(X + t[:, None] * D - 1.0, axis=1)
+    same = np.abs(line[:-1, 2] - point[2]) <= frequency_tol * point[2]
+    return float(np.min(np.where(same, dist, np.inf)))
 
 
 #: the most branches of exact orbits one describing-function family seeds
