@@ -271,70 +271,116 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
     errors (:func:`~lco_continuation.rfa.model.error_scale`).
 
     ``note(text)`` is told each phase as it starts (progress display)."""
-    from .optimize import dissipative_projection, optimize_lag_roots
     prob = _Problem(k, Q, weights, exact_k, normalization)
+    R = _checked_roots(prob, n_lags, lag_roots)
+    dissipative = bool(dissipative) and prob.exact_k is None
+    note("alternating least squares")
+    fit = _Fit(R, *_alternate(prob, R, _roger_start(prob, R), max_iter, tol))
+    fit = replace(fit, message=(f"alternating least squares converged in {fit.iterations} iterations"
+                                if fit.converged else
+                                f"alternating least squares stopped after {fit.iterations} iterations "
+                                f"(relative cost change still above {tol:g})"))
+    if optimize_lags:
+        note(f"IPOPT on the lag roots (at most {optimize_iterations} iterations)")
+        fit = _with_optimized_roots(prob, fit, optimize_iterations, dissipative, max_iter, tol, note)
+    elif dissipative and np.linalg.eigvalsh(0.5 * (fit.P2 + fit.P2.T)).max() > 0:
+        fit = _with_dissipative_P2(prob, fit, max_iter, tol)
+    if dissipative:
+        fit = replace(fit, message=fit.message + "; symmetric part of P2 negative semidefinite")
+    return _lawson(prob, fit, balance_rounds, max_iter, tol, note)
+
+
+def _checked_roots(prob: _Problem, n_lags: int, lag_roots) -> np.ndarray:
+    """The lag roots given (checked: ``n_lags`` of them, negative) or the default spread."""
     R = np.asarray(default_lag_roots(prob.k, n_lags) if lag_roots is None else lag_roots, float)
     if R.size != n_lags:
         raise ValueError(f"lag_roots must have n_lags = {n_lags} entries")
     if np.any(R >= 0):
         raise ValueError("lag roots must be negative")
-    dissipative = bool(dissipative) and prob.exact_k is None
-    note("alternating least squares")
-    P1, P2, D, E, it, conv, hist = _alternate(prob, R, _roger_start(prob, R), max_iter, tol)
-    msg = (f"alternating least squares converged in {it} iterations" if conv else
-           f"alternating least squares stopped after {it} iterations "
-           f"(relative cost change still above {tol:g})")
-    optimized = False
-    status = ""
-    P2fix = None
-    if optimize_lags:
-        note(f"IPOPT on the lag roots (at most {optimize_iterations} iterations)")
-        res = optimize_lag_roots(prob, R, P1, P2, D, E, max_iter=optimize_iterations,
-                                 dissipative=dissipative)
-        status = res.status
-        if dissipative or res.cost < hist[-1]:
-            note("least squares with the optimized roots")
-            R, D = res.R, res.D
-            P2fix = res.P2 if dissipative else None
-            P1, P2, D, E, it2, conv, h2 = _alternate(prob, R, D, max_iter, tol, P2fix)
-            hist = hist + list(h2)
-            it += it2
-            optimized = True
-            msg += f"; lag roots optimized by IPOPT ({res.status}), then polished"
-        else:
-            msg += f"; IPOPT ({res.status}) did not lower the error, roots kept"
-    elif dissipative and np.linalg.eigvalsh(0.5 * (P2 + P2.T)).max() > 0:
-        P2fix = dissipative_projection(P2)
-        P1, P2, D, E, it2, conv, h2 = _alternate(prob, R, D, max_iter, tol, P2fix)
-        hist = hist + list(h2)
-        it += it2
-        msg += "; P2 projected to a dissipative one, P1, D, E refitted"
-    if dissipative:
-        msg += "; symmetric part of P2 negative semidefinite"
+    return R
 
-    def model(P1, P2, D, E, w, it, conv, hist, msg):
-        order = np.argsort(R)[::-1]
-        return RFAModel("minimum_state", P1, P2, prob.P3, D[:, order], E[order], R[order],
-                        prob.k, prob.Q, w, exact_k=prob.exact_k, lags_optimized=optimized,
-                        iterations=it, converged=conv, message=msg, history=tuple(hist),
-                        normalization=normalization, optimizer_status=status)
-    best = model(P1, P2, D, E, prob.w, it, conv, hist, msg)
+
+@dataclass(frozen=True)
+class _Fit:
+    """A minimum-state fit between phases: roots ``R``, the matrices, the alternating
+    least squares' ``iterations``, ``converged`` and cost ``history``; the ``message``
+    so far, ``P2fix`` (a P2 the refits keep), whether the roots were ``optimized`` and
+    IPOPT's ``status``."""
+
+    R: np.ndarray
+    P1: np.ndarray
+    P2: np.ndarray
+    D: np.ndarray
+    E: np.ndarray
+    iterations: int
+    converged: bool
+    history: list
+    message: str = ""
+    P2fix: Optional[np.ndarray] = None
+    optimized: bool = False
+    status: str = ""
+
+    def refit(self, prob: _Problem, R, D, max_iter, tol, P2fix, **changes) -> "_Fit":
+        """The alternating least squares from roots R and D (``P2fix`` kept), its
+        iterations and cost history added to this fit's."""
+        P1, P2, D, E, it, conv, hist = _alternate(prob, R, D, max_iter, tol, P2fix)
+        return replace(self, R=R, P1=P1, P2=P2, D=D, E=E, iterations=self.iterations + it,
+                       converged=conv, history=self.history + list(hist), P2fix=P2fix, **changes)
+
+    def model(self, prob: _Problem) -> RFAModel:
+        """The model of this fit on ``prob`` (its table, weights and normalization)."""
+        order = np.argsort(self.R)[::-1]
+        return RFAModel("minimum_state", self.P1, self.P2, prob.P3, self.D[:, order], self.E[order],
+                        self.R[order], prob.k, prob.Q, prob.w, exact_k=prob.exact_k,
+                        lags_optimized=self.optimized, iterations=self.iterations,
+                        converged=self.converged, message=self.message, history=tuple(self.history),
+                        normalization=prob.normalization, optimizer_status=self.status)
+
+
+def _with_optimized_roots(prob: _Problem, fit: _Fit, iterations: int, dissipative: bool,
+                          max_iter: int, tol: float, note) -> _Fit:
+    """IPOPT on the roots jointly with D, E (:func:`~.optimize.optimize_lag_roots`), then
+    the alternating least squares polishing at the optimized roots, kept if it lowers the
+    error (always, with ``dissipative``: IPOPT's P2 is the dissipative one)."""
+    from .optimize import optimize_lag_roots
+    res = optimize_lag_roots(prob, fit.R, fit.P1, fit.P2, fit.D, fit.E, max_iter=iterations,
+                             dissipative=dissipative)
+    if not (dissipative or res.cost < fit.history[-1]):
+        return replace(fit, status=res.status,
+                       message=fit.message + f"; IPOPT ({res.status}) did not lower the error, roots kept")
+    note("least squares with the optimized roots")
+    return fit.refit(prob, res.R, res.D, max_iter, tol, res.P2 if dissipative else None, optimized=True,
+                     status=res.status,
+                     message=fit.message + f"; lag roots optimized by IPOPT ({res.status}), then polished")
+
+
+def _with_dissipative_P2(prob: _Problem, fit: _Fit, max_iter: int, tol: float) -> _Fit:
+    """P2 projected to a dissipative one (:func:`~.optimize.dissipative_projection`),
+    P1, D, E refitted with it."""
+    from .optimize import dissipative_projection
+    return fit.refit(prob, fit.R, fit.D, max_iter, tol, dissipative_projection(fit.P2),
+                     message=fit.message + "; P2 projected to a dissipative one, P1, D, E refitted")
+
+
+def _lawson(prob: _Problem, fit: _Fit, rounds: int, max_iter: int, tol: float, note) -> RFAModel:
+    """The fit's model after ``rounds`` of Lawson's reweighting (:func:`minimum_state`):
+    the round with the smallest largest error, its weights the model's."""
+    best = cur = fit.model(prob)
     w = prob.w.copy()
-    cur = best
-    for r in range(balance_rounds):
-        note(f"Lawson reweighting round {r + 1} of {balance_rounds}")
+    for r in range(rounds):
+        note(f"Lawson reweighting round {r + 1} of {rounds}")
         e = cur.normalized_errors.max(axis=(1, 2))[1:]
         w[1:] *= np.sqrt(np.maximum(e, 1e-12 * e.max()) / e.mean())
         w[1:] /= w[1:].mean()
-        pr = _Problem(prob.k, prob.Q, w, prob.exact_k, normalization)
-        P1, P2, D, E, it2, conv, h2 = _alternate(pr, R, _roger_start(pr, R), max_iter, tol, P2fix)
-        it += it2
-        cur = model(P1, P2, D, E, w.copy(), it, conv, hist + list(h2),
-                    msg + f"; {r + 1} Lawson reweighting rounds")
+        pr = _Problem(prob.k, prob.Q, w.copy(), prob.exact_k, prob.normalization)
+        P1, P2, D, E, it, conv, hist = _alternate(pr, fit.R, _roger_start(pr, fit.R), max_iter, tol, fit.P2fix)
+        fit = replace(fit, P1=P1, P2=P2, D=D, E=E, iterations=fit.iterations + it, converged=conv)
+        cur = replace(fit, history=fit.history + list(hist),
+                      message=fit.message + f"; {r + 1} Lawson reweighting rounds").model(pr)
         if cur.max_error < best.max_error:
             best = cur
-    if balance_rounds:
-        best = replace(best, message=best.message + f" (best of {balance_rounds})")
+    if rounds:
+        best = replace(best, message=best.message + f" (best of {rounds})")
     return best
 
 
