@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lco_continuation.hb.exact_tracing import curve_distance as _distance
+from lco_continuation.hb.exact_tracing import curve_distance
 
 
 def _branches(run: Path, method: str) -> list:
@@ -45,12 +45,6 @@ def _branches(run: Path, method: str) -> list:
 def _polyline(branch) -> np.ndarray:
     """(n, 3) speed, theta_peak, frequency of an exact-only branch's points."""
     return np.array([[p["speed"], p["theta_peak"], p["frequency_hz"]] for p in branch["points"]])
-
-
-def curve_distance(line: np.ndarray, point: np.ndarray) -> float:
-    """The point's distance from an exact-only polyline, over its segments within 10 % of
-    the point's frequency (lco_continuation.hb.exact_tracing.curve_distance)."""
-    return _distance(line, point, frequency_tol=0.1)
 
 
 def _highest(lines, point) -> float:
@@ -72,7 +66,7 @@ def compare(balance: list, exact: list, tol: float) -> bool:
             continue
         top = np.array([_highest(lines, q) for q in pts])
         above = pts[:, 1] > top * (1 + tol)
-        e = np.array([min(curve_distance(L, q) for L in lines) for q in pts[~above]])
+        e = np.array([min(curve_distance(L, q, frequency_tol=0.1) for L in lines) for q in pts[~above]])
         err = b.get("hb_theta_peak_error")
         far = e > (err if err is not None else tol)
         ok &= not far.any()

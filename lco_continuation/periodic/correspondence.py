@@ -200,7 +200,7 @@ def _bracketed(branch, brk, E, point, value, peak, period, tol) -> OrbitAt:
         at = _checked(sol, g_peak, dpk)
         if at is not None:
             return at
-    near = nearest_special(branch, value, _TYPES)
+    near = nearest_special(branch, value, types=None)
     where = f"; the nearest special point: {near.type} at {near.value:.6g}" if near is not None else ""
     return OrbitAt(None, None, (np.nan, np.nan),
                    f"Newton at {value:.6g} from the exact branch's points {i}-{i + 1}, which bracket it, "
@@ -287,13 +287,10 @@ def _checked(sol, g_peak, dpk) -> Optional[OrbitAt]:
     return None
 
 
-#: every special point's type (periodic.branch.ExactSpecialPoint)
-_TYPES = ("grazing", "fold", "branch_point", "period_doubling", "neimark_sacker", "symmetry_breaking")
-
-
-def nearest_special(branch, value: float, types: Sequence[str] = ("fold",)):
-    """The special point of ``branch`` of one of ``types`` nearest to ``value``, or None."""
-    sps = [s for s in branch.special_points if s.type in types]
+def nearest_special(branch, value: float, types: Optional[Sequence[str]] = ("fold",)):
+    """The special point of ``branch`` of one of ``types`` (None: of any type) nearest
+    to ``value``, or None."""
+    sps = [s for s in branch.special_points if types is None or s.type in types]
     return min(sps, key=lambda s: abs(s.value - value)) if sps else None
 
 
