@@ -39,7 +39,19 @@ def trace_exact_branches(model, hinge, speeds: Sequence[float], options: TraceOp
         start = len(out)
         _family_branches(tr, fam, out, log)
         out[start:] = _without_contained(out[start:], opts.amplitude_max * tr.delta, log)
-    return [b if b.id == i + 1 else replace(b, id=i + 1) for i, b in enumerate(out)]
+    return _renumbered(out, log)
+
+
+def _renumbered(branches: List[LCOBranch], log) -> List[LCOBranch]:
+    """The branches numbered 1, 2, ... in order (the ids of the results), each change
+    of a logged branch number logged."""
+    out = []
+    for i, b in enumerate(branches, start=1):
+        if b.id != i:
+            log(f"branch {b.id} ({b.family}) is branch {i} of the results")
+            b = replace(b, id=i)
+        out.append(b)
+    return out
 
 
 def _without_contained(branches: List[LCOBranch], theta_max: float, log) -> List[LCOBranch]:

@@ -150,3 +150,24 @@ def test_a_point_past_the_amplitude_limit_need_not_lie_on_the_later_branch():
     past = np.vstack([[[275.1, 0.0305, 30.02]], sub])      # one step beyond 0.03 rad
     assert not contained(past, later)
     assert contained(past, later, theta_max=0.03)
+
+
+def test_branches_renumbered_with_the_change_logged():
+    """Branches left out (lying on a later one of their family) leave gaps in the
+    numbers the trace logged; the results number 1, 2, ... and the log says which
+    logged branch became which."""
+    from dataclasses import dataclass
+    from lco_continuation.hb.exact_tracing import _renumbered
+
+    @dataclass(frozen=True)
+    class Branch:
+        id: int
+        family: str
+
+    lines = []
+    out = _renumbered([Branch(1, "DF 1"), Branch(3, "DF 2"), Branch(4, "DF 2")], lines.append)
+    assert [b.id for b in out] == [1, 2, 3]
+    assert [b.family for b in out] == ["DF 1", "DF 2", "DF 2"]
+    assert lines == ["branch 3 (DF 2) is branch 2 of the results", "branch 4 (DF 2) is branch 3 of the results"]
+    lines.clear()
+    assert _renumbered(out, lines.append) == out and lines == []
