@@ -60,55 +60,13 @@ def optimize_lag_roots(prob, R0, P1, P2, D, E, max_iter: int = 1500, min_ratio: 
     import casadi as ca
 
     n, m = D.shape
-    kk = prob.k[1:]
-    kmax = float(prob.k.max())
     rho = ca.SX.sym("rho", m)
     vD = ca.SX.sym("D", n, m)
     vE = ca.SX.sym("E", m, n)
-    R = -ca.exp(rho)
-
-    def lag(k):
-        den = k ** 2 + R ** 2
-        return (ca.mtimes(vD, ca.mtimes(ca.diag(k ** 2 / den), vE)),
-                ca.mtimes(vD, ca.mtimes(ca.diag(-k * R / den), vE)))
-    lags = [lag(k) for k in kk]
-    extra = []
-    x_extra0 = []
-    if prob.exact_k is None:
-        W2 = prob.W ** 2
-        c = -W2 * kk[:, None, None] ** 2 / np.sum(W2 * kk[:, None, None] ** 4, axis=0)
-        vP1 = sum(ca.DM(c[j]) * (prob.dQ[j].real - lags[j][0]) for j in range(kk.size))
-        if dissipative:
-            tri, stri = np.tril_indices(n), np.tril_indices(n, -1)
-            vL = ca.SX.sym("L", tri[0].size)
-            vT = ca.SX.sym("T", stri[0].size)
-            Lm = ca.SX.zeros(n, n)
-            Tm = ca.SX.zeros(n, n)
-            for i, (a, b) in enumerate(zip(*tri)):
-                Lm[a, b] = vL[i]
-            for i, (a, b) in enumerate(zip(*stri)):
-                Tm[a, b] = vT[i]
-            vP2 = Tm - Tm.T - ca.mtimes(Lm, Lm.T)
-            P2d = dissipative_projection(P2)
-            S = -0.5 * (P2d + P2d.T)
-            S += 1e-10 * max(np.abs(S).max(), 1e-300) * np.eye(n)
-            L0 = np.linalg.cholesky(S)
-            T0 = np.tril(0.5 * (P2d - P2d.T), -1)
-            extra = [vL, vT]
-            x_extra0 = [L0[tri], T0[stri]]
-        else:
-            d = W2 * kk[:, None, None] / np.sum(W2 * kk[:, None, None] ** 2, axis=0)
-            vP2 = sum(ca.DM(d[j]) * (prob.dQ[j].imag - lags[j][1]) for j in range(kk.size))
-    else:
-        kf = prob.exact_k
-        ref, imf = lag(kf)
-        vP1 = (ref - prob.dQf.real) / kf ** 2
-        vP2 = (prob.dQf.imag - imf) / kf
-    J = 0
-    for j, k in enumerate(kk):
-        Wj = ca.DM(prob.W[j])
-        J += ca.sumsqr(Wj * (-k ** 2 * vP1 + lags[j][0] - prob.dQ[j].real))
-        J += ca.sumsqr(Wj * (k * vP2 + lags[j][1] - prob.dQ[j].imag))
+    lag = _lag_term(vD, vE, -ca.exp(rho))
+    lags = [lag(k) for k in prob.k[1:]]
+    vP1, vP2, extra, x_extra0 = _polynomial_terms(prob, lag, lags, P2, dissipative)
+    J = _weighted_cost(prob, lags, vP1, vP2)
     J0 = prob.cost(P1, P2, D, E, np.asarray(R0, float))
     J += regularization * J0 / max(np.sum(D ** 2) + np.sum(E ** 2), 1e-300) * (
         ca.sumsqr(vD) + ca.sumsqr(vE))
@@ -121,17 +79,7 @@ def optimize_lag_roots(prob, R0, P1, P2, D, E, max_iter: int = 1500, min_ratio: 
     solver = ca.nlpsol("rfa_lags", "ipopt", nlp,
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                         "ipopt.max_iter": max_iter, "ipopt.tol": 1e-10})
-    order = np.argsort(-np.asarray(R0, float))           # increasing |R|
-    R0 = np.asarray(R0, float)[order]
-    D, E = D[:, order], E[order]
-    x0 = np.concatenate([np.log(-R0), D.ravel(order="F"), E.ravel(order="F"), *x_extra0])
-    lbx = np.full(x0.size, -np.inf)
-    ubx = np.full(x0.size, np.inf)
-    # roots between 1e-3 k_max and 10 k_max (beyond, a lag is a constant or a p term)
-    lbx[:m] = np.log(1e-3 * kmax)
-    ubx[:m] = np.log(10.0 * kmax)
-    x0[:m] = np.clip(x0[:m], lbx[:m], ubx[:m])
-    args = {"x0": x0, "lbx": lbx, "ubx": ubx}
+    args = _start_and_bounds(R0, D, E, x_extra0, float(prob.k.max()))
     if m > 1:
         args.update(lbg=np.log(min_ratio), ubg=np.inf)
     sol = solver(**args)
@@ -143,3 +91,90 @@ def optimize_lag_roots(prob, R0, P1, P2, D, E, max_iter: int = 1500, min_ratio: 
     P1o, P2o = (np.asarray(a) for a in ca.Function("p12", [x], [vP1, vP2])(xs))
     cost = prob.cost(P1o, P2o, Do, Eo, Ro)
     return LagOptimization(R=Ro, D=Do, E=Eo, cost=float(cost), status=status, P2=P2o)
+
+
+def _lag_term(vD, vE, R):
+    """k -> (Re, Im) of D L(ik) E with L = diag((k^2 - i k R) / (k^2 + R^2)) (CasADi)."""
+    import casadi as ca
+
+    def lag(k):
+        den = k ** 2 + R ** 2
+        return (ca.mtimes(vD, ca.mtimes(ca.diag(k ** 2 / den), vE)),
+                ca.mtimes(vD, ca.mtimes(ca.diag(-k * R / den), vE)))
+    return lag
+
+
+def _polynomial_terms(prob, lag, lags, P2, dissipative: bool):
+    """P1 and P2 as expressions of the lag terms (module docstring): eliminated by the
+    weighted least squares, P2 parameterized as dissipative (``dissipative``), or fixed
+    by the exact second reduced frequency. Returns (P1, P2, the added unknowns, their
+    start values)."""
+    import casadi as ca
+
+    kk = prob.k[1:]
+    if prob.exact_k is not None:
+        kf = prob.exact_k
+        ref, imf = lag(kf)
+        return (ref - prob.dQf.real) / kf ** 2, (prob.dQf.imag - imf) / kf, [], []
+    W2 = prob.W ** 2
+    c = -W2 * kk[:, None, None] ** 2 / np.sum(W2 * kk[:, None, None] ** 4, axis=0)
+    vP1 = sum(ca.DM(c[j]) * (prob.dQ[j].real - lags[j][0]) for j in range(kk.size))
+    if dissipative:
+        vP2, extra, x_extra0 = _dissipative_P2(P2)
+        return vP1, vP2, extra, x_extra0
+    d = W2 * kk[:, None, None] / np.sum(W2 * kk[:, None, None] ** 2, axis=0)
+    vP2 = sum(ca.DM(d[j]) * (prob.dQ[j].imag - lags[j][1]) for j in range(kk.size))
+    return vP1, vP2, [], []
+
+
+def _dissipative_P2(P2):
+    """P2 = (T - T^T) - L L^T over unknowns L (lower triangular) and T (strictly lower),
+    started from the dissipative projection of ``P2``. Returns (P2, [L, T], their
+    start values)."""
+    import casadi as ca
+
+    n = P2.shape[0]
+    tri, stri = np.tril_indices(n), np.tril_indices(n, -1)
+    vL = ca.SX.sym("L", tri[0].size)
+    vT = ca.SX.sym("T", stri[0].size)
+    Lm = ca.SX.zeros(n, n)
+    Tm = ca.SX.zeros(n, n)
+    for i, (a, b) in enumerate(zip(*tri)):
+        Lm[a, b] = vL[i]
+    for i, (a, b) in enumerate(zip(*stri)):
+        Tm[a, b] = vT[i]
+    P2d = dissipative_projection(P2)
+    S = -0.5 * (P2d + P2d.T)
+    S += 1e-10 * max(np.abs(S).max(), 1e-300) * np.eye(n)
+    L0 = np.linalg.cholesky(S)
+    T0 = np.tril(0.5 * (P2d - P2d.T), -1)
+    return Tm - Tm.T - ca.mtimes(Lm, Lm.T), [vL, vT], [L0[tri], T0[stri]]
+
+
+def _weighted_cost(prob, lags, vP1, vP2):
+    """The weighted least-squares cost of the module docstring (CasADi expression)."""
+    import casadi as ca
+
+    J = 0
+    for j, k in enumerate(prob.k[1:]):
+        Wj = ca.DM(prob.W[j])
+        J += ca.sumsqr(Wj * (-k ** 2 * vP1 + lags[j][0] - prob.dQ[j].real))
+        J += ca.sumsqr(Wj * (k * vP2 + lags[j][1] - prob.dQ[j].imag))
+    return J
+
+
+def _start_and_bounds(R0, D, E, x_extra0, kmax: float) -> dict:
+    """IPOPT's start (roots ordered by increasing |R|, D and E with them; the added
+    unknowns' start values) and bounds: roots between 1e-3 k_max and 10 k_max (beyond,
+    a lag is a constant or a p term), the rest free."""
+    m = D.shape[1]
+    order = np.argsort(-np.asarray(R0, float))           # increasing |R|
+    R0 = np.asarray(R0, float)[order]
+    D, E = D[:, order], E[order]
+    x0 = np.concatenate([np.log(-R0), D.ravel(order="F"), E.ravel(order="F"), *x_extra0])
+    lbx = np.full(x0.size, -np.inf)
+    ubx = np.full(x0.size, np.inf)
+    lbx[:m] = np.log(1e-3 * kmax)
+    ubx[:m] = np.log(10.0 * kmax)
+    x0[:m] = np.clip(x0[:m], lbx[:m], ubx[:m])
+    return {"x0": x0, "lbx": lbx, "ubx": ubx}
