@@ -142,16 +142,9 @@ def describing_function_branches(model, hinge, speeds: Sequence[float],
     Crossings above the tabulated reduced frequencies (``outside_table``: the rational
     aerodynamics is extrapolated there) are left out: a family ends where it leaves the
     table."""
-    from scipy.optimize import linear_sum_assignment
     if crossings is None:
         from ..flutter import flutter_crossings as crossings
-    bp = np.asarray(hinge.breakpoints, float)
-    if bp.size != 2 or not np.isclose(bp[0], -bp[1]) or not np.allclose(
-            hinge(np.array([-2 * bp[1], -bp[1] / 2])), -hinge(np.array([2 * bp[1], bp[1] / 2]))):
-        raise ValueError("the single-input describing function needs an odd law with a "
-                         "symmetric gap; use harmonic balance (H = 1 with the mean term: "
-                         "the dual-input describing function) for an asymmetric law")
-    delta = float(bp[1])
+    delta = _symmetric_gap(hinge)
     speeds = np.asarray(speeds, float)
     uspan = max(float(speeds[-1] - speeds[0]), 1e-9)
     Amax = amplitude_max * delta
@@ -166,21 +159,47 @@ def describing_function_branches(model, hinge, speeds: Sequence[float],
         return cache[K]
 
     def link(c0, c1):
-        """Assignment of crossings c0 -> c1; returns (pairs, unmatched0, unmatched1)."""
-        if not c0 or not c1:
-            return [], set(range(len(c0))), set(range(len(c1)))
-        fscale = max([c.frequency_hz for c in c0 + c1] + [1.0])
-        cost = np.full((len(c0), len(c1)), 1e6)
-        for i, a in enumerate(c0):
-            for j, b in enumerate(c1):
-                if a.direction == b.direction:
-                    cost[i, j] = abs(a.speed - b.speed) / uspan + abs(a.frequency_hz - b.frequency_hz) / fscale
-        ri, ci = linear_sum_assignment(cost)
-        pairs = [(i, j) for i, j in zip(ri, ci) if cost[i, j] <= match_tol]
-        return pairs, set(range(len(c0))) - {i for i, _ in pairs}, set(range(len(c1))) - {j for _, j in pairs}
+        return _link(c0, c1, uspan, match_tol)
 
-    # stiffness grid, bisected where the linking fails
-    grid = list(np.linspace(K_lo, K_hi, count))
+    Ks = _stiffness_grid(np.linspace(K_lo, K_hi, count), at, link, max_refine)
+    fams = _linked_families(Ks, at, link, model, hinge, Amax)
+    return DescribingFunctionResult(tuple(_as_families(fams)), delta, speeds)
+
+
+def _symmetric_gap(hinge) -> float:
+    """delta of an odd hinge law with a symmetric gap (breakpoints -delta, +delta);
+    ValueError for any other law."""
+    bp = np.asarray(hinge.breakpoints, float)
+    if bp.size != 2 or not np.isclose(bp[0], -bp[1]) or not np.allclose(
+            hinge(np.array([-2 * bp[1], -bp[1] / 2])), -hinge(np.array([2 * bp[1], bp[1] / 2]))):
+        raise ValueError("the single-input describing function needs an odd law with a "
+                         "symmetric gap; use harmonic balance (H = 1 with the mean term: "
+                         "the dual-input describing function) for an asymmetric law")
+    return float(bp[1])
+
+
+def _link(c0, c1, uspan: float, match_tol: float):
+    """Assignment of crossings c0 -> c1 by their nearest (speed over ``uspan``, frequency
+    over the largest) with the same direction, at most ``match_tol`` apart; returns
+    (pairs, unmatched in c0, unmatched in c1)."""
+    from scipy.optimize import linear_sum_assignment
+    if not c0 or not c1:
+        return [], set(range(len(c0))), set(range(len(c1)))
+    fscale = max([c.frequency_hz for c in c0 + c1] + [1.0])
+    cost = np.full((len(c0), len(c1)), 1e6)
+    for i, a in enumerate(c0):
+        for j, b in enumerate(c1):
+            if a.direction == b.direction:
+                cost[i, j] = abs(a.speed - b.speed) / uspan + abs(a.frequency_hz - b.frequency_hz) / fscale
+    ri, ci = linear_sum_assignment(cost)
+    pairs = [(i, j) for i, j in zip(ri, ci) if cost[i, j] <= match_tol]
+    return pairs, set(range(len(c0))) - {i for i, _ in pairs}, set(range(len(c1))) - {j for _, j in pairs}
+
+
+def _stiffness_grid(grid, at, link, max_refine: int) -> list:
+    """The stiffnesses ``grid``, each interval bisected (up to ``max_refine`` times)
+    where a crossing at one end has no partner at the other."""
+    grid = list(grid)
     out = [grid[0]]
     for K1 in grid[1:]:
         stack = [(out[-1], K1, 0)]
@@ -193,19 +212,25 @@ def describing_function_branches(model, hinge, speeds: Sequence[float],
                 stack.append((a, m, depth + 1))
             else:
                 out.append(b)
-    Ks = out
+    return out
+
+
+def _linked_families(Ks, at, link, model, hinge, Amax: float) -> list:
+    """The crossings at the stiffnesses ``Ks`` linked into families (dicts of lists):
+    a linked crossing continues its family, an unmatched one starts a family, a family
+    whose crossing has no partner at the next stiffness ends."""
     fams_open, fams_done = {}, []
     prev = None
-    for j, K in enumerate(Ks):
+    for K in Ks:
         cr = at(K)
         A = amplitude_for_stiffness(hinge, K, Amax)
         h = 1e-7 * A
         slope = (float(hinge.describing_function(A + h)) - float(hinge.describing_function(A - h))) / (2 * h)
         new_open = {}
         if prev is None:
-            pairs, u0, u1 = [], set(), set(range(len(cr)))
+            pairs, u1 = [], set(range(len(cr)))
         else:
-            pairs, u0, u1 = link(at(prev), cr)
+            pairs, _, u1 = link(at(prev), cr)
         for i, jj in pairs:
             fam = fams_open.pop(i)
             _append(fam, cr[jj], model, K, slope, A)
@@ -218,14 +243,19 @@ def describing_function_branches(model, hinge, speeds: Sequence[float],
             new_open[jj] = fam
         fams_open = new_open
         prev = K
-    fams_done.extend(fams_open.values())
-    fams = []
-    for fam in sorted(fams_done, key=lambda f: (f["A"][0], f["speed"][0])):
-        fams.append(DescribingFunctionFamily(
-            len(fams) + 1, np.array(fam["A"]), np.array(fam["K"]), np.array(fam["speed"]),
+    return fams_done + list(fams_open.values())
+
+
+def _as_families(fams) -> list:
+    """The families as :class:`DescribingFunctionFamily`, numbered in order of their
+    first amplitude and speed."""
+    out = []
+    for fam in sorted(fams, key=lambda f: (f["A"][0], f["speed"][0])):
+        out.append(DescribingFunctionFamily(
+            len(out) + 1, np.array(fam["A"]), np.array(fam["K"]), np.array(fam["speed"]),
             np.array(fam["f"]), np.array(fam["stable"], bool), np.array(fam["dl"]),
             tuple(fam["direction"]), fam["mode"]))
-    return DescribingFunctionResult(tuple(fams), delta, speeds)
+    return out
 
 
 def _append(fam, c, model, K, dK, A):
