@@ -182,115 +182,170 @@ def oscillatory_increment(recv: BoxGeometry, send: BoxGeometry, mach: float, k,
     if kp.size == 0:
         return out, stats
     kk = k[kp]
-    mult = integer_multiples(kk)
-    series = DESMARAIS if integration == "quartic" else LASCHKA
-    eta_s = spanwise.STATIONS[integration]
-    nst = eta_s.size
-    centre = nst // 2
+    nst = spanwise.STATIONS[integration].size
     rows_per_chunk = max(1, max_points // (ns * nst))
-    cg, sg = send.cos_dihedral, send.sin_dihedral
-    # work arrays of the k-dependent part, reused by every chunk
-    cap = min(nr, rows_per_chunk) * ns * nst
-    wsG = np.empty((cap, kk.size), complex)
-    wsP = np.empty((cap, kk.size), complex)
-    wsR = np.empty((cap, kk.size))
-    wsR2 = np.empty((cap, kk.size))
+    ws = _Workspace(min(nr, rows_per_chunk) * ns * nst, kk.size)
     for r0 in range(0, nr, rows_per_chunk):
         m = min(nr, r0 + rows_per_chunk) - r0
-        rows = slice(r0, r0 + m)
-        d = recv.collocation[rows][:, None, :] - send.sending[None, :, :]     # (m, ns, 3)
-        yb = d[..., 1] * cg + d[..., 2] * sg
-        zb = d[..., 2] * cg - d[..., 1] * sg
-        cgr, sgr = recv.cos_dihedral[rows][:, None], recv.sin_dihedral[rows][:, None]
-        T1 = (cg * cgr + sg * sgr).ravel()                # cos(gamma_s - gamma_r)
-        sgsr = (sg * cgr - cg * sgr).ravel()              # sin(gamma_s - gamma_r)
-        e = np.broadcast_to(send.e, (m, ns))
-        chord = np.broadcast_to(send.chord, (m, ns))
-        W1, W2 = spanwise.weights(yb, zb, e, chord, integration)              # (m, ns, nst)
-        use = np.ones((m, ns, nst), bool)
-        if near_field is not None:
-            far = np.hypot(yb, zb) > (2 * near_field + 1) * e
-            Wp1, Wp2 = spanwise.weights(yb[far], zb[far], e[far], chord[far], "point")
-            W1[far] = 0.0
-            W2[far] = 0.0
-            W1[far, centre] = Wp1[:, 0]
-            W2[far, centre] = Wp2[:, 0]
-            use[far] = False
-            use[far, centre] = True
-            nfar = int(far.sum())
-        else:
-            nfar = 0
-        sel = np.flatnonzero(use)                         # points, pair-major order
-        stats = stats + IncrementStats(sel.size * kk.size, m * ns * nst * kk.size,
-                                       m * ns - nfar, nfar)
-        pair = sel // nst
-        e_p = e.ravel()[pair]
-        eta = eta_s[sel % nst] * e_p
-        x0 = d[..., 0].ravel()[pair] - eta * np.broadcast_to(send.tan_sweep, (m, ns)).ravel()[pair]
-        ylat = yb.ravel()[pair] - eta
-        zl = zb.ravel()[pair]
-        r1 = np.sqrt(ylat * ylat + zl * zl)
-        zero = r1 <= _R1_ZERO * e_p
-        # signed lateral distance: groups of equal series
-        u1 = upwash_parameter(x0, np.where(zero, 1.0, r1), mach)
-        key = np.where(zero, np.inf, np.where(u1 >= 0.0, r1, -r1))
-        order = np.argsort(key, kind="stable")
-        nreg = int(np.count_nonzero(~zero))
-        reg, zr = order[:nreg], order[nreg:]
-        key_s = key[reg]
-        bounds = _group_bounds(key_s)
-        ngroups = bounds.size - 1
-        T2 = zl[reg] * (zl[reg] * T1[pair[reg]] + ylat[reg] * sgsr[pair[reg]])
-        w1 = W1.ravel()[sel] * T1[pair]
-        pt = terms(x0[reg], r1[reg], w1[reg], W2.ravel()[sel[reg]] * T2, mach, u1[reg])
-        C = series.coefficients(pt.w)
-        use_groups = grouping if grouping is not None else (ngroups * 8 <= max(nreg, 1))
-        P = sel.size
-        G = wsG[:P]
-        Gr = G[:nreg]
-        if use_groups:
-            _series_grouped(bounds, key_s[bounds[:-1]], pt, C, series, kk, Gr)
-        else:
-            _series_pointwise(pt, C, series, kk, Gr)
-        del C
-        Gr.real += pt.c0[:, None]
-        R = wsR[:nreg]
-        np.multiply.outer(pt.r1 * pt.c1, kk, out=R)
-        Gr.imag += R
-        if mach > 0.0:
-            Gr *= phases(pt.psi, kk, mult, out=wsP[:nreg])
-        nneg = int(np.searchsorted(key_s, 0.0))
-        if nneg:
-            ng = int(np.searchsorted(bounds, nneg))
-            gb = bounds[:ng + 1]
-            rho1, rho2 = reflection_terms(series, np.multiply.outer(-key_s[gb[:-1]], kk))
-            gid = np.repeat(np.arange(ng), np.diff(gb))
-            R = wsR[:nneg]
-            R2 = wsR2[:nneg]
-            np.take(rho1, gid, axis=0, out=R2)
-            np.multiply(R2, (-2.0 * pt.w1[:nneg])[:, None], out=R)
-            np.take(rho2, gid, axis=0, out=R2)
-            R2 *= (2.0 * pt.w2[:nneg])[:, None]
-            R += R2
-            E = phases(pt.x0[:nneg], kk, mult, out=wsP[:nneg])
-            E *= R
-            G[:nneg] += E
-        steady = np.empty(P)
-        steady[:nreg] = pt.steady
-        # points on the doublet line's own lateral position: K1 -> -2 downstream, 0
-        # upstream (RGK 1971; K10 likewise; the non-planar part vanishes, T2 = 0)
-        if zr.size:
-            down = np.where(x0[zr] >= 0.0, -2.0, 0.0) * w1[zr]
-            Gz = phases(x0[zr], kk, mult, out=G[nreg:])
-            Gz *= down[:, None]
-            steady[nreg:] = down
-        S = sp.csr_matrix((np.ones(sel.size), (pair[order], np.arange(sel.size))),
-                          shape=(m * ns, sel.size))
-        Dp = -(S @ G)
-        if incremental:
-            Dp += (S @ steady)[:, None]
+        pts = _chunk_points(recv, send, slice(r0, r0 + m), integration, near_field)
+        stats = stats + IncrementStats(pts.sel.size * kk.size, m * ns * nst * kk.size,
+                                       m * ns - pts.nfar, pts.nfar)
+        Dp = _chunk_increment(pts, m * ns, mach, kk, integration, grouping, incremental, ws)
         if sign != 1.0:
             Dp *= sign
         out[kp, r0:r0 + m, :] += Dp.reshape(m, ns, kk.size).transpose(2, 0, 1)
-        del Dp, S
+        del Dp
     return out, stats
+
+
+class _Workspace:
+    """Work arrays of the k-dependent part (``cap`` points x ``nk``), reused by every
+    chunk of receiving rows."""
+
+    def __init__(self, cap: int, nk: int):
+        self.G = np.empty((cap, nk), complex)
+        self.P = np.empty((cap, nk), complex)
+        self.R = np.empty((cap, nk))
+        self.R2 = np.empty((cap, nk))
+
+
+@dataclass(frozen=True)
+class _ChunkPoints:
+    """The integration points of one chunk of receiving rows against every sending
+    box: ``sel`` the points used (pair-major flat indices into pairs x stations),
+    ``pair`` their pair, their upstream distance ``x0``, lateral ``ylat`` and normal
+    ``zl`` offsets and ``r1``, the pairs' dihedral factors ``T1`` (cos) and ``sgsr``
+    (sin of the difference), the spanwise weights ``W1``, ``W2`` (pairs x stations)
+    and the count ``nfar`` of far-field pairs (DHM)."""
+
+    sel: np.ndarray
+    pair: np.ndarray
+    x0: np.ndarray
+    ylat: np.ndarray
+    zl: np.ndarray
+    r1: np.ndarray
+    e: np.ndarray
+    T1: np.ndarray
+    sgsr: np.ndarray
+    W1: np.ndarray
+    W2: np.ndarray
+    nfar: int
+
+
+def _chunk_points(recv: BoxGeometry, send: BoxGeometry, rows: slice,
+                  integration: str, near_field: Optional[int]) -> _ChunkPoints:
+    """The integration points of the receiving ``rows`` (:class:`_ChunkPoints`): the
+    spanwise stations of every sending doublet line, or its centre alone beyond the
+    DHM's ``near_field`` strips."""
+    eta_s = spanwise.STATIONS[integration]
+    nst = eta_s.size
+    centre = nst // 2
+    cg, sg = send.cos_dihedral, send.sin_dihedral
+    d = recv.collocation[rows][:, None, :] - send.sending[None, :, :]     # (m, ns, 3)
+    m, ns = d.shape[:2]
+    yb = d[..., 1] * cg + d[..., 2] * sg
+    zb = d[..., 2] * cg - d[..., 1] * sg
+    cgr, sgr = recv.cos_dihedral[rows][:, None], recv.sin_dihedral[rows][:, None]
+    T1 = (cg * cgr + sg * sgr).ravel()                # cos(gamma_s - gamma_r)
+    sgsr = (sg * cgr - cg * sgr).ravel()              # sin(gamma_s - gamma_r)
+    e = np.broadcast_to(send.e, (m, ns))
+    chord = np.broadcast_to(send.chord, (m, ns))
+    W1, W2 = spanwise.weights(yb, zb, e, chord, integration)              # (m, ns, nst)
+    use = np.ones((m, ns, nst), bool)
+    nfar = 0
+    if near_field is not None:
+        far = np.hypot(yb, zb) > (2 * near_field + 1) * e
+        Wp1, Wp2 = spanwise.weights(yb[far], zb[far], e[far], chord[far], "point")
+        W1[far] = 0.0
+        W2[far] = 0.0
+        W1[far, centre] = Wp1[:, 0]
+        W2[far, centre] = Wp2[:, 0]
+        use[far] = False
+        use[far, centre] = True
+        nfar = int(far.sum())
+    sel = np.flatnonzero(use)                         # points, pair-major order
+    pair = sel // nst
+    e_p = e.ravel()[pair]
+    eta = eta_s[sel % nst] * e_p
+    x0 = d[..., 0].ravel()[pair] - eta * np.broadcast_to(send.tan_sweep, (m, ns)).ravel()[pair]
+    ylat = yb.ravel()[pair] - eta
+    zl = zb.ravel()[pair]
+    r1 = np.sqrt(ylat * ylat + zl * zl)
+    return _ChunkPoints(sel, pair, x0, ylat, zl, r1, e_p, T1, sgsr, W1, W2, nfar)
+
+
+def _chunk_increment(pts: _ChunkPoints, n_pairs: int, mach: float, kk, integration: str,
+                     grouping: Optional[bool], incremental: bool, ws: _Workspace) -> np.ndarray:
+    """The normalwash increments of one chunk's pairs (n_pairs, nk): the kernel's
+    series at the points off the doublet lines' lateral positions (grouped by signed
+    lateral distance, with the reflection terms of the upstream groups), the points on
+    them, summed per pair; the steady part added back for the incremental form."""
+    series = DESMARAIS if integration == "quartic" else LASCHKA
+    mult = integer_multiples(kk)
+    x0, r1, zl, ylat, pair, sel = pts.x0, pts.r1, pts.zl, pts.ylat, pts.pair, pts.sel
+    zero = r1 <= _R1_ZERO * pts.e
+    # signed lateral distance: groups of equal series
+    u1 = upwash_parameter(x0, np.where(zero, 1.0, r1), mach)
+    key = np.where(zero, np.inf, np.where(u1 >= 0.0, r1, -r1))
+    order = np.argsort(key, kind="stable")
+    nreg = int(np.count_nonzero(~zero))
+    reg, zr = order[:nreg], order[nreg:]
+    key_s = key[reg]
+    bounds = _group_bounds(key_s)
+    ngroups = bounds.size - 1
+    T2 = zl[reg] * (zl[reg] * pts.T1[pair[reg]] + ylat[reg] * pts.sgsr[pair[reg]])
+    w1 = pts.W1.ravel()[sel] * pts.T1[pair]
+    pt = terms(x0[reg], r1[reg], w1[reg], pts.W2.ravel()[sel[reg]] * T2, mach, u1[reg])
+    C = series.coefficients(pt.w)
+    use_groups = grouping if grouping is not None else (ngroups * 8 <= max(nreg, 1))
+    P = sel.size
+    G = ws.G[:P]
+    Gr = G[:nreg]
+    if use_groups:
+        _series_grouped(bounds, key_s[bounds[:-1]], pt, C, series, kk, Gr)
+    else:
+        _series_pointwise(pt, C, series, kk, Gr)
+    del C
+    Gr.real += pt.c0[:, None]
+    R = ws.R[:nreg]
+    np.multiply.outer(pt.r1 * pt.c1, kk, out=R)
+    Gr.imag += R
+    if mach > 0.0:
+        Gr *= phases(pt.psi, kk, mult, out=ws.P[:nreg])
+    _add_reflections(series, key_s, bounds, pt, kk, mult, ws, G)
+    steady = np.empty(P)
+    steady[:nreg] = pt.steady
+    # points on the doublet line's own lateral position: K1 -> -2 downstream, 0
+    # upstream (RGK 1971; K10 likewise; the non-planar part vanishes, T2 = 0)
+    if zr.size:
+        down = np.where(x0[zr] >= 0.0, -2.0, 0.0) * w1[zr]
+        Gz = phases(x0[zr], kk, mult, out=G[nreg:])
+        Gz *= down[:, None]
+        steady[nreg:] = down
+    S = sp.csr_matrix((np.ones(P), (pair[order], np.arange(P))), shape=(n_pairs, P))
+    Dp = -(S @ G)
+    if incremental:
+        Dp += (S @ steady)[:, None]
+    return Dp
+
+
+def _add_reflections(series: Series, key_s, bounds, pt, kk, mult, ws: _Workspace, G):
+    """Add the reflection terms of the upstream groups (negative signed lateral
+    distance, the first of the sorted points) to their rows of ``G``."""
+    nneg = int(np.searchsorted(key_s, 0.0))
+    if not nneg:
+        return
+    ng = int(np.searchsorted(bounds, nneg))
+    gb = bounds[:ng + 1]
+    rho1, rho2 = reflection_terms(series, np.multiply.outer(-key_s[gb[:-1]], kk))
+    gid = np.repeat(np.arange(ng), np.diff(gb))
+    R = ws.R[:nneg]
+    R2 = ws.R2[:nneg]
+    np.take(rho1, gid, axis=0, out=R2)
+    np.multiply(R2, (-2.0 * pt.w1[:nneg])[:, None], out=R)
+    np.take(rho2, gid, axis=0, out=R2)
+    R2 *= (2.0 * pt.w2[:nneg])[:, None]
+    R += R2
+    E = phases(pt.x0[:nneg], kk, mult, out=ws.P[:nneg])
+    E *= R
+    G[:nneg] += E
