@@ -224,3 +224,19 @@ def grid_for_case(case) -> PanelGrid:
     a = case.aero
     return wing_panels(WingGeometry.from_spec(case.structure), a.chordwise_boxes,
                        a.control_surface_chordwise_boxes, a.spanwise_boxes)
+
+
+def refined_grid_for_case(case, refinement: int) -> PanelGrid:
+    """The case's grid (:func:`grid_for_case`) with every box divided into
+    ``refinement`` x ``refinement`` equal boxes: each strip into ``refinement`` strips,
+    ``refinement`` times the chordwise counts. Nested in the case's grid, as Richardson's
+    extrapolation needs (the proportional division of :func:`wing_panels` would not
+    nest)."""
+    a = case.aero
+    coarse = grid_for_case(case)
+    ys = coarse.stations
+    stations = np.concatenate([np.linspace(y0, y1, refinement + 1)[:-1]
+                               for y0, y1 in zip(ys[:-1], ys[1:])] + [ys[-1:]])
+    return wing_panels(WingGeometry.from_spec(case.structure), refinement * a.chordwise_boxes,
+                       refinement * a.control_surface_chordwise_boxes, stations.size - 1,
+                       stations=stations)

@@ -33,6 +33,13 @@ class Flight(Section):
 DEFAULT_K = (0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6, 0.8, 1.0, 1.4)
 
 
+class Richardson(Section):
+    refinement: int = Field(2, ge=2, le=4, description="the fine grid divides every box of the case's "
+                            "grid into refinement x refinement boxes (nested grids)")
+    order: PositiveFloat = Field(1.0, le=4.0, description="the grids' order of convergence p: "
+                                 "Q = Q_fine + (Q_fine - Q_case) / (refinement^p - 1)")
+
+
 class Aero(Section):
     method: Literal["vlm", "dlm", "dhm", "theodorsen"] = Field(
         "dlm", description="AIC method (theodorsen: typical section only)")
@@ -59,6 +66,9 @@ class Aero(Section):
         "symmetric", description="mirror image of the wing about the root plane y = 0: "
         "symmetric (reflection plane: wall or symmetric aircraft motion), antisymmetric, "
         "or none (an isolated half wing)")
+    richardson: Optional[Richardson] = Field(
+        None, description="wing cases: the GAF extrapolated from the case's box grid and a nested finer one "
+        "(Richardson), for grid-converged aerodynamics at the cost of the two AIC tables (docs/aero.md)")
 
     @model_validator(mode="after")
     def _k(self):

@@ -56,7 +56,8 @@ def _aero_boxes(case) -> float:
     chordwise = a.chordwise_boxes
     if case.structure.control_surface is not None:
         chordwise += a.control_surface_chordwise_boxes
-    return float(chordwise) * a.spanwise_boxes
+    r = a.richardson.refinement if a.richardson is not None else 1
+    return float(chordwise) * a.spanwise_boxes * r ** 2
 
 
 def _n_states(case) -> int:
@@ -119,7 +120,8 @@ def estimate(case) -> List[Estimate]:
     return [
         Estimate("fe_dofs", _fe_dofs(case), "structure.mesh", "finite-element degrees of freedom"),
         Estimate("aero_boxes", boxes, "aero.chordwise_boxes, aero.control_surface_chordwise_"
-                 "boxes, aero.spanwise_boxes", "aerodynamic boxes"),
+                 "boxes, aero.spanwise_boxes, aero.richardson.refinement",
+                 "aerodynamic boxes (of the finer grid with aero.richardson)"),
         Estimate("aic_entries", boxes ** 2 * len(case.aero.reduced_frequencies),
                  "aero (boxes and reduced_frequencies)", "AIC entries (boxes^2 x k)"),
         Estimate("speeds", n_speeds, "flight.speeds", "flight speeds"),

@@ -50,6 +50,8 @@ class CaseSpec(Section):
                                  "deck's hinge element or grids), or neither")
             if self.aero.method == "theodorsen":
                 raise ValueError("aero.method: 'theodorsen' is for the typical section only")
+            if self.aero.richardson is not None:
+                raise ValueError("aero.richardson: for wing cases only (the deck's boxes are not refined)")
         elif self.model == "wing":
             if self.structure is None:
                 raise ValueError("structure: required when model is 'wing'")
@@ -66,6 +68,8 @@ class CaseSpec(Section):
                 raise ValueError("structure: not allowed when model is 'typical_section'")
             if self.hinge is None:
                 raise ValueError("hinge: required for the typical section (the flap hinge)")
+            if self.aero.richardson is not None:
+                raise ValueError("aero.richardson: for wing cases only (the typical section has no box grid)")
         return self
 
     @property

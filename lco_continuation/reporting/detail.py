@@ -56,10 +56,18 @@ def aero(results: dict, out: Path) -> str:
             ("Mach number", number(a.get("mach"), 3)),
             ("reference semi-chord b_ref", quantity(a.get("b_ref"), "m")),
             ("reduced frequencies k", f"{len(k)}, {number(min(k), 3)} to {number(max(k), 3)}" if k else "–")]
+    rich = a.get("richardson")
+    if rich:
+        rows.append(("Richardson extrapolation",
+                     f"from the case's {rich['case_grid_boxes']} boxes and {rich['fine_grid_boxes']} nested "
+                     f"boxes (refinement {rich['refinement']}, order {number(rich['order'], 3)}), up to "
+                     f"k = {number(rich['extrapolated_up_to_k'], 3)}; largest element change from the fine "
+                     f"grid {percent(rich['largest_change_fine_to_extrapolated'])}"))
     if a.get("note"):
         rows.append(("note", a["note"]))
     return "\n".join([key_value(rows),
-                      figure(out / "aero_grid.png", "Aerodynamic box grid."),
+                      figure(out / "aero_grid.png", "Aerodynamic box grid (with the Richardson "
+                             "extrapolation, the fine grid)." if rich else "Aerodynamic box grid."),
                       figure(out / "aero_gaf.png", "Generalized aerodynamic forces Q(ik). Indices "
                              "are the coordinates ξ of the fictitious-mass basis (its modes at "
                              "K_θ = 0 with the fictitious mass), numbered from 1; the structural "

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..cases.deck import imported_model, reference_semichord
 from ..nastran import spline_motion
-from .aero_wing import resolution, stored_modes, tabulate
+from .aero_wing import resolution, stored_modes, table_k, tabulate, write
 
 
 def run(ctx) -> dict:
@@ -21,7 +21,8 @@ def run(ctx) -> dict:
     motion = spline_motion(bulk, structure, grid, modes)
     labels = tuple(f"ξ{i + 1}" for i in range(motion.n_modes))
     b_ref = reference_semichord(case, bulk)
-    table, t_aic = tabulate(ctx, grid, b_ref, motion, labels)
+    table, result, t_aic = tabulate(ctx, grid, b_ref, table_k(ctx, b_ref), motion, labels)
+    write(ctx, grid, b_ref, table, result, motion, labels)
     out = table.summary()
     out.update(n_modes=int(motion.n_modes), n_panels=int(grid.n),
                n_caero1=len(bulk.caeros), n_splines=len(bulk.splines),

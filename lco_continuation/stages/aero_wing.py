@@ -88,19 +88,23 @@ def resolution(ctx, grid, b_ref: float, k) -> dict:
             "boxes_per_wavelength": float(per[-1]), "resolution_warning": warning}
 
 
-def tabulate(ctx, grid, b_ref: float, motion, labels):
-    """The AIC table of ``grid`` at :func:`table_k` and the GAF of the modes' ``motion``
-    on it; writes aero.npz, the aerodynamics of model.npz, aero_grid.png and
-    aero_gaf.png. Returns (the AIC table, seconds it took)."""
+def tabulate(ctx, grid, b_ref: float, k, motion, labels):
+    """The AIC table of ``grid`` at the reduced frequencies ``k`` and the GAF of the
+    modes' ``motion`` on it. Returns (the AIC table, the GAF, seconds the table took)."""
     a = ctx.case.aero
-    k = table_k(ctx, b_ref)
-    mach = float(ctx.case.flight.mach)
     t0 = time.perf_counter()
-    table = aic_table(grid.corners, mach, k, b_ref, method=a.method,
+    table = aic_table(grid.corners, float(ctx.case.flight.mach), k, b_ref, method=a.method,
                       integration=a.integration, symmetry=a.symmetry,
                       near_field_strips=a.near_field_strips)
     t_aic = time.perf_counter() - t0
-    result = gaf(table, motion, grid.areas, labels=labels)
+    return table, gaf(table, motion, grid.areas, labels=labels), t_aic
+
+
+def write(ctx, grid, b_ref: float, table, result, motion, labels) -> None:
+    """aero.npz (``grid``'s boxes and AIC table), the aerodynamics of model.npz (the
+    GAF ``result``), aero_grid.png and aero_gaf.png."""
+    a = ctx.case.aero
+    k, mach = table.k, float(ctx.case.flight.mach)
     ctx.out.save_npz("aero.npz", mach=np.float64(mach), b_ref=np.float64(b_ref), k=k,
                      panel_corners=grid.corners, aic=table.aic, method=np.str_(a.method),
                      panel_part=grid.part, areas=grid.areas,
@@ -111,7 +115,28 @@ def tabulate(ctx, grid, b_ref: float, motion, labels):
     ctx.out.savefig("aero_grid.png", plot_grid_normalwash(grid, motion, kshow, b_ref,
                                                           range(min(4, motion.n_modes)), labels))
     ctx.out.savefig("aero_gaf.png", result.plot())
-    return table, t_aic
+
+
+def _extrapolated(ctx, structure, modes, b_ref: float, k, labels, coarse_grid, coarse):
+    """``aero.richardson``: the table on the nested finer grid and the GAF extrapolated
+    from it and the GAF ``coarse`` of the case's grid ``coarse_grid`` at the reduced
+    frequencies that grid resolves (aero.richardson). Returns (the fine grid, its
+    motion, its AIC table, the extrapolated GAF, seconds, the results entry)."""
+    from dataclasses import replace
+    from ..aero import refined_grid_for_case
+    from ..aero.richardson import change_summary, extrapolated
+    rich = ctx.case.aero.richardson
+    grid = refined_grid_for_case(ctx.case, rich.refinement)
+    motion = motion_from_structure(structure, grid, modes)
+    table, fine, t_aic = tabulate(ctx, grid, b_ref, k, motion, labels)
+    k_res = resolved_k(BoxGeometry.from_corners(coarse_grid.corners).chord, b_ref)
+    resolved = np.asarray(k) <= k_res
+    Q = extrapolated(coarse.Q, fine.Q, rich.refinement, rich.order, resolved)
+    entry = {"refinement": int(rich.refinement), "order": float(rich.order),
+             "case_grid_boxes": int(coarse_grid.n), "fine_grid_boxes": int(grid.n),
+             "extrapolated_up_to_k": float(np.asarray(k)[resolved].max()),
+             **change_summary(coarse.Q, fine.Q, Q, resolved)}
+    return grid, motion, table, replace(fine, Q=Q), t_aic, entry
 
 
 def run(ctx) -> dict:
@@ -123,11 +148,25 @@ def run(ctx) -> dict:
     grid = grid_for_case(case)
     motion = motion_from_structure(structure, grid, modes)
     b_ref = reference_semichord(case)
-    table, t_aic = tabulate(ctx, grid, b_ref, motion, _mode_labels(structure, modes))
+    labels = _mode_labels(structure, modes)
+    k = table_k(ctx, b_ref)
+    table, result, t_aic = tabulate(ctx, grid, b_ref, k, motion, labels)
+    extra = {}
+    if a.richardson is not None:
+        n_case = grid.n
+        grid, motion, table, result, t_fine, entry = _extrapolated(ctx, structure, modes, b_ref, k, labels,
+                                                                   grid, result)
+        ctx.log(f"[aero] Richardson: the case's {n_case} boxes ({t_aic:.2f} s) and {grid.n} nested boxes "
+                f"({t_fine:.2f} s), order {entry['order']:g}, extrapolated up to k = "
+                f"{entry['extrapolated_up_to_k']:g} (the case grid's resolved k); the largest element "
+                f"change from the fine grid {entry['largest_change_fine_to_extrapolated']:.2%}")
+        extra = {"richardson": entry}
+        t_aic += t_fine
+    write(ctx, grid, b_ref, table, result, motion, labels)
     out = table.summary()
     out.update(n_modes=int(motion.n_modes), n_chordwise=int(grid.n_rows),
                n_spanwise=int(grid.n_strips), n_control_surface_panels=int(np.sum(grid.part == 1)),
-               **resolution(ctx, grid, b_ref, table.k))
+               **extra, **resolution(ctx, grid, b_ref, table.k))
     ctx.log(f"[aero] {a.method} on {grid.n} boxes ({a.symmetry}), {len(table.k)} reduced "
             f"frequencies in {t_aic:.2f} s; {out['kernel_evaluations']} kernel evaluations")
     return out

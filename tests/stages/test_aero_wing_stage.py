@@ -23,7 +23,8 @@ from lco_continuation.structure import build_structure
 PLANFORM = {"root_chord": 0.6, "tip_chord": 0.25, "semi_span": 0.6, "le_sweep_deg": 25.0}
 
 
-def _case(method="dlm", k_table="given"):
+def _case(method="dlm", k_table="given", richardson=None):
+    extra = {} if richardson is None else {"richardson": richardson}
     return parse_case({
         "name": "w", "structure": {"planform": PLANFORM, "mesh": {"chordwise": 8, "spanwise": 12},
                                    "n_modes": 5,
@@ -33,7 +34,7 @@ def _case(method="dlm", k_table="given"):
         "flight": {"mach": 0.6, "density": 1.1, "speeds": {"start": 10.0, "stop": 50.0, "step": 10.0}},
         "aero": {"method": method, "chordwise_boxes": 4, "control_surface_chordwise_boxes": 2,
                  "spanwise_boxes": 8, "reduced_frequencies": [0.0, 0.1, 0.5, 1.0],
-                 "k_table": k_table}})
+                 "k_table": k_table, **extra}})
 
 
 def test_model_k_table_reaches_the_highest_mode_at_the_lowest_speed(tmp_path):
@@ -125,3 +126,33 @@ def test_flap_rotation_keeps_the_hinge_kink():
     assert np.max(np.abs(m.h_collocation[~cs])) < 1e-12
     assert np.max(np.abs(m.slope_collocation[~cs])) < 1e-12
     assert np.max(np.abs(m.h_force[~cs])) < 1e-12
+
+
+def test_richardson_stage(tmp_path):
+    """aero.richardson: model.npz's Q is the extrapolation (p = 1, r = 2) of the GAF on
+    the case's grid and on its nested refinement, each computed here from aic_table at
+    the k the case's grid resolves (the fine grid's Q above); aero.npz holds the fine
+    grid; the results name both grids."""
+    from lco_continuation.aero import refined_grid_for_case
+    from lco_continuation.aero.resolution import resolved_k
+    case = _case(richardson={"refinement": 2, "order": 1.0})
+    res = run_case(case, tmp_path, only=["aero"], log=lambda m: None)["aero"]
+    rich = res["richardson"]
+    assert rich["case_grid_boxes"] == 48 and rich["fine_grid_boxes"] == 192 == res["n_panels"]
+    k = [0.0, 0.1, 0.5, 1.0]
+    b_ref = res["b_ref"]
+    st = build_structure(case.structure)
+    Phi = np.load(tmp_path / "structure.npz")["modes"]
+    Qs = []
+    for grid in (grid_for_case(case), refined_grid_for_case(case, 2)):
+        table = aic_table(grid.corners, 0.6, k, b_ref, symmetry="symmetric")
+        Qs.append(gaf(table, motion_from_structure(st, grid, Phi), grid.areas).Q)
+    k_res = resolved_k(grid_for_case(case).boxes.chord, b_ref)
+    assert 0.5 < k_res < 1.0                          # the case's grid does not resolve k = 1
+    ref = Qs[1] + (Qs[1] - Qs[0])
+    ref[3] = Qs[1][3]
+    assert rich["extrapolated_up_to_k"] == 0.5
+    with np.load(tmp_path / "model.npz") as z:
+        np.testing.assert_allclose(z["Q"], ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    with np.load(tmp_path / "aero.npz") as z:
+        assert z["panel_corners"].shape == (192, 4, 3) and z["aic"].shape == (4, 192, 192)

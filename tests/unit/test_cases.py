@@ -28,6 +28,8 @@ def test_valid_wing_defaults():
     (lambda d: d["structure"].update(control_surface={"span_start": 0.8, "span_end": 0.5}),
      "structure.control_surface"),
     (lambda d: d.update(simulate=[{"speed": 100.0, "duration": 1.0}]), "simulate.0.theta0_over_delta"),
+    (lambda d: d.update(aero={"richardson": {"refinement": 1}}), "aero.richardson.refinement"),
+    (lambda d: d.update(aero={"richardson": {"order": 0}}), "aero.richardson.order"),
 ])
 def test_errors_name_the_key_path(edit, path):
     d = _wing()
@@ -62,3 +64,12 @@ def test_case_reference_is_up_to_date():
     r = subprocess.run([sys.executable, str(root / "scripts" / "make_case_reference.py"), "--check"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr + "\nrun: python scripts/make_case_reference.py"
+
+
+def test_richardson_is_for_wing_cases_only():
+    """aero.richardson refines the wing's box grid: the typical section has none, a
+    NASTRAN deck's boxes are its own."""
+    with pytest.raises(CaseError, match="aero.richardson: for wing cases only"):
+        parse_case({"name": "s", "model": "typical_section", "hinge": {"stiffness": 1.0},
+                    "flight": {"mach": 0.0, "density": 1.2, "speeds": {"start": 5.0, "stop": 20.0, "step": 5.0}},
+                    "aero": {"method": "theodorsen", "richardson": {}}})

@@ -167,3 +167,30 @@ def test_hinge_sweep_labels_every_point(wing):
     assert len(found) >= 50
     assert all(c.mode.startswith("mode ") for c in found)
     assert len({c.origin for c in found}) >= 3
+
+
+def test_richardson_table_meets_the_grid_study(wing, tmp_path_factory):
+    """aero.richardson (the case's 192 boxes and the 768 nested in them, p = 1): p-k
+    flutter at K = 1000 N m/rad on the extrapolated table within 0.5 % of the grid
+    study's Richardson estimate, 187.6 m/s (docs/aero.md: the three finest grids of
+    another family, 960 to 3840 boxes, observed order 0.96-0.98), where the case's grid
+    alone is 7 % above it."""
+    import dataclasses
+    import yaml
+    from lco_continuation.cases import parse_case
+    from lco_continuation.flutter import pk_flutter
+    from lco_continuation.pipeline import run_case
+    case, _, _, model = wing
+    from pathlib import Path
+    d = yaml.safe_load((Path(__file__).resolve().parents[2] / "cases" / "bae2004_wing_freeplay.yaml").read_text())
+    d.setdefault("aero", {})["richardson"] = {"refinement": 2, "order": 1.0}
+    out = tmp_path_factory.mktemp("wing_richardson")
+    res = run_case(parse_case(d), out, only=["aero"], quiet=True, log=lambda m: None)["aero"]
+    assert res["richardson"]["case_grid_boxes"] == 192 and res["richardson"]["fine_grid_boxes"] == 768
+    with np.load(out / "model.npz") as z:
+        extrapolated = dataclasses.replace(model, k=z["k"], Q=z["Q"])
+    speeds = np.arange(150.0, 230.1, 5.0)
+    case_grid = pk_flutter(model, 1000.0, speeds).flutter
+    rich = pk_flutter(extrapolated, 1000.0, speeds).flutter
+    assert case_grid.speed / 187.6 - 1 > 0.06
+    assert abs(rich.speed / 187.6 - 1) < 0.005, rich.speed
