@@ -30,6 +30,7 @@ coordinates to the next region's without forming the state.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sla
@@ -68,8 +69,26 @@ class RegionFlow:
         self.theta_eq = float(self.C @ self.x_eq)
         self.rate = float(np.abs(lam).max()) if lam.size else 0.0
         self._powers = {}                                # order -> real rows of lam^k
-        self._abs_powers = np.abs(lam)[None, :] ** np.arange(_ORDERS + 1)[:, None]
-        self._half, self._fold = _conjugate_half(lam)
+        self._complex_powers = {}                        # order -> lam^k
+
+    @cached_property
+    def _abs_powers(self) -> np.ndarray:
+        """|lam|^k, k = 0.._ORDERS (rows), for the bound of :meth:`derivatives`."""
+        return np.abs(self.lam)[None, :] ** np.arange(_ORDERS + 1)[:, None]
+
+    @cached_property
+    def _conjugate(self):
+        """:func:`_conjugate_half` of the eigenvalues, for :meth:`sample`."""
+        return _conjugate_half(self.lam)
+
+    @cached_property
+    def _gamma_kernel(self):
+        """(close, dl) of the Frechet derivative's Gamma (module docstring): where two
+        eigenvalues coincide (relative 1e-9), and lam_i - lam_j with 1 there."""
+        lam = self.lam
+        dl = lam[:, None] - lam[None, :]
+        close = np.abs(dl) <= 1e-9 * np.maximum(np.abs(lam[:, None]), 1.0)
+        return close, np.where(close, 1.0, dl)
 
     def _solve(self, b) -> np.ndarray:
         """A^-1 b through the modes (the components along zero eigenvalues left out)."""
@@ -99,10 +118,17 @@ class RegionFlow:
         E = np.exp(np.asarray(t, float).reshape(-1, 1) * self.lam)
         if order == 0:
             return [self.theta_eq + (E @ w).real]
-        Wk = w[:, None] * self.lam[:, None] ** np.arange(order + 1)
+        Wk = w[:, None] * self._lam_powers(order)
         V = (E @ Wk).real
         V[:, 0] += self.theta_eq
         return [V[:, k] for k in range(order + 1)]
+
+    def _lam_powers(self, order: int) -> np.ndarray:
+        """lam^k (N, order + 1), k = 0..order (kept per order)."""
+        P = self._complex_powers.get(order)
+        if P is None:
+            P = self._complex_powers[order] = self.lam[:, None] ** np.arange(order + 1)
+        return P
 
     # -- the coordinates of the time integrator: u = V^-1 (x - x_eq) -------------------------
     def coords(self, x) -> np.ndarray:
@@ -144,9 +170,9 @@ class RegionFlow:
         (U (n, N), seg and dt (m,)). Of a conjugate pair of modes only the first is
         evaluated, twice its real part standing for the pair (the coordinates of a real
         state are conjugate in pairs)."""
-        h = self._half
+        h, fold = self._conjugate
         lam = self.lam[h]
-        Y = np.exp(np.asarray(dt, float)[:, None] * lam[None, :]) * (U[:, h] * self._fold)[seg]
+        Y = np.exp(np.asarray(dt, float)[:, None] * lam[None, :]) * (U[:, h] * fold)[seg]
         if states:
             return self.x_eq + (Y @ self.V[:, h].T).real
         g = self.g[h]
@@ -179,12 +205,10 @@ class RegionFlow:
     def transition_derivative_times(self, tau: float, dA_modal, y) -> np.ndarray:
         """(d expm(A tau) / dp) y from ``dA_modal`` = :meth:`modal_perturbation` (module
         docstring)."""
-        lam = self.lam
-        e = np.exp(lam * tau)
-        dl = lam[:, None] - lam[None, :]
-        close = np.abs(dl) <= 1e-9 * np.maximum(np.abs(lam[:, None]), 1.0)
+        close, dl = self._gamma_kernel
+        e = np.exp(self.lam * tau)
         with np.errstate(divide="ignore", invalid="ignore"):
-            G = np.where(close, tau * e[:, None], (e[:, None] - e[None, :]) / np.where(close, 1.0, dl))
+            G = np.where(close, tau * e[:, None], (e[:, None] - e[None, :]) / dl)
         return (self.V @ ((G * dA_modal) @ (self.Vinv @ y))).real
 
 
