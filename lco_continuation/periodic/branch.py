@@ -219,11 +219,16 @@ def _at_vanished_excursion(m, near: float = 1e-4) -> bool:
 def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> ContinuationOptions:
     # folds to 1e-6 of the step: near a fold the tangent's parameter component (the
     # test) carries the corrector's error, about 1e-6 of the tangent, so it cannot be
-    # located closer; branch points to 1e-4 (their det test spans 1e-140 and less)
+    # located closer; branch points to 1e-4 (their det test spans 1e-140 and less).
+    # A corrector whose residual grows from its fourth iteration on is not converging:
+    # on the reference wing's LCO 3 branch, the correctors that converge fall there to
+    # at most 0.13 of the previous residual per iteration, while those that fail wander
+    # without converging through all their 12 iterations
     return ContinuationOptions(ds=opts.ds, ds_min=opts.ds_min, ds_max=opts.ds_max,
                                max_points=opts.max_points, p_min=opts.p_min / problem.p_scale,
                                p_max=opts.p_max / problem.p_scale, newton_tol=opts.newton_tol,
-                               step_tol=1e-12, newton_max_iter=12, newton_target=4, max_angle=0.3,
+                               step_tol=1e-12, newton_max_iter=12, newton_contraction=1.0,
+                               newton_target=4, max_angle=0.3,
                                detect_branch_points=True, event_tol=opts.event_tol, branch_point_tol=1e-4,
                                fold_tol=1e-6,
                                event_max_iter=60)
