@@ -193,12 +193,15 @@ def _stationary(fl, w, lo, hi, sg: float, iterations: int = 30, tol=None):
         d1, d2 = sg * d1, sg * d2
         left = d1 > 0
         la, ha = np.where(left, xa, la), np.where(left, ha, xa)
+        mid = 0.5 * (la + ha)
         nz = d2 != 0
-        xn = np.where(nz, xa - d1 / np.where(nz, d2, 1.0), 0.5 * (la + ha))
+        xn = np.where(nz, xa - d1 / np.where(nz, d2, 1.0), mid)
         bad = ~np.isfinite(xn) | (xn <= la) | (xn >= ha)
-        xn = np.where(bad, 0.5 * (la + ha), xn)
-        done = (np.abs(xn - xa) <= tol) | (ha - la <= tol) | (d1 == 0)
-        x[act], lo[act], hi[act] = np.where(d1 == 0, xa, xn), la, ha
+        xn[bad] = mid[bad]
+        flat = d1 == 0
+        done = (np.abs(xn - xa) <= tol) | (ha - la <= tol) | flat
+        xn[flat] = xa[flat]
+        x[act], lo[act], hi[act] = xn, la, ha
         act = act[~done]
         if act.size == 0:
             break
