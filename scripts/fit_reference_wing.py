@@ -52,7 +52,9 @@ mode changes index (from the fictitious-mass basis, structure.sweep), 0.3 log(K_
 with the study's 20 and 300 N m/rad (Fig. 4). ``--table1-band LOGBAND`` adds a steep
 penalty (weight 10) on Table-1 frequencies outside |log(f / target)| <= LOGBAND.
 
-Fine-grid correction (``--fine-grid NC NCS NS --rounds N``): output space mapping. The
+Fine-grid correction (``--fine-grid NC NCS NS --rounds N``, or ``--fine-grid richardson``:
+the case's grid with ``aero.richardson``, the GAF extrapolated from it and its nested
+grid of four times the boxes): output space mapping. The
 fine grid's residuals r_f are evaluated at the current design x_j, the fit minimizes
 r_c(x) + (r_f(x_j) - r_c(x_j)) on the fit's (coarse) grid from x_j, giving x_{j+1}; the
 rounds stop after N or when the fine residuals change by less than 1e-3 (max norm). The
@@ -164,7 +166,9 @@ FAMILIES = {"classic": tuple(PARAMETERS)[:7], "wide": tuple(PARAMETERS)[:8], "ma
 CLASSIC_BOUNDS = {n: v[1] for n, v in PARAMETERS.items()}
 WIDE_BOUNDS = {n: v[2] for n, v in PARAMETERS.items()}
 #: the named box grids of scripts/grid_study.py used here: chordwise, on the CS, spanwise
-GRIDS = {"case": (8, 4, 16), "r1": (8, 4, 20), "r2": (16, 8, 40)}
+#: and "richardson": the case's grid with aero.richardson (refinement 2: its nested grid of
+#: 4 times the boxes, the GAF extrapolated from the two)
+GRIDS = {"case": (8, 4, 16), "r1": (8, 4, 20), "r2": (16, 8, 40), "richardson": (8, 4, 16, 2)}
 
 
 class Family:
@@ -234,9 +238,12 @@ def case_data_with(data, family, p, mesh=None, grid=None, hinge_stiffness=None, 
     if mesh is not None:
         d["structure"]["mesh"] = {"chordwise": int(mesh[0]), "spanwise": int(mesh[1])}
     if grid is not None:
-        d.setdefault("aero", {}).update(chordwise_boxes=int(grid[0]),
-                                        control_surface_chordwise_boxes=int(grid[1]),
-                                        spanwise_boxes=int(grid[2]))
+        a = d.setdefault("aero", {})
+        a.update(chordwise_boxes=int(grid[0]), control_surface_chordwise_boxes=int(grid[1]),
+                 spanwise_boxes=int(grid[2]))
+        a.pop("richardson", None)
+        if len(grid) > 3:
+            a["richardson"] = {"refinement": int(grid[3]), "order": 1.0}
     if hinge_stiffness is not None:
         d["hinge"]["stiffness"] = float(hinge_stiffness)
     if name is not None:
@@ -297,12 +304,30 @@ def tabulated_model(case, structure, basis) -> AeroelasticModel:
                       integration=a.integration, symmetry=a.symmetry,
                       near_field_strips=a.near_field_strips)
     Q = gaf(table, motion_from_structure(structure, grid, basis.Phi), grid.areas).Q
+    if a.richardson is not None:
+        Q = _extrapolated(case, structure, basis, k, b_ref, grid, Q)
     n = basis.GM.shape[0]
     z = np.zeros((n, n))
     return AeroelasticModel(GM=basis.GM, GC=z, GK0=basis.GK0, hinge_row=basis.hinge_row,
                             P1=z, P2=z, P3=z, D=np.zeros((n, 0)), E=np.zeros((0, n)),
                             R=np.zeros(0), b_ref=b_ref, density=case.flight.density,
                             mach=case.flight.mach, k=k, Q=Q)
+
+
+def _extrapolated(case, structure, basis, k, b_ref, grid, Q):
+    """``aero.richardson``: the GAF extrapolated from ``Q`` on the case's ``grid`` and the
+    nested finer grid, as the aero stage does (aero/richardson.py)."""
+    from lco_continuation.aero import BoxGeometry, refined_grid_for_case
+    from lco_continuation.aero.resolution import resolved_k
+    from lco_continuation.aero.richardson import extrapolated
+    a, r = case.aero, case.aero.richardson
+    fine = refined_grid_for_case(case, r.refinement)
+    table = aic_table(fine.corners, case.flight.mach, k, b_ref, method=a.method,
+                      integration=a.integration, symmetry=a.symmetry,
+                      near_field_strips=a.near_field_strips)
+    Qf = gaf(table, motion_from_structure(structure, fine, basis.Phi), fine.areas).Q
+    resolved = k <= resolved_k(BoxGeometry.from_corners(grid.corners).chord, b_ref)
+    return extrapolated(Q, Qf, r.refinement, r.order, resolved)
 
 
 def split_crossings(crossings):
@@ -606,7 +631,8 @@ def report(problem, p, grid, sol, t0, args):
 
 
 def grid_arg(values):
-    """A grid given as three counts or one name of :data:`GRIDS`."""
+    """A grid given as three counts (four: with aero.richardson's refinement) or one
+    name of :data:`GRIDS`."""
     if values is None:
         return None
     if len(values) == 1:
@@ -625,9 +651,11 @@ def parse_args(argv):
     ap.add_argument("--mesh", nargs=2, type=int, default=None, metavar=("CHORDWISE", "SPANWISE"),
                     help="FE mesh of the fit (default: the case's)")
     ap.add_argument("--grid", nargs="+", default=None, metavar="N",
-                    help="aero box grid of the fit: NC NCS NS or a name (case, r1, r2); default the case's")
+                    help="aero box grid of the fit: NC NCS NS [REFINEMENT] or a name (case, r1, r2, "
+                         "richardson); default the case's")
     ap.add_argument("--fine-grid", nargs="+", default=None, metavar="N",
-                    help="fine aero grid of the space-mapping correction (NC NCS NS or a name)")
+                    help="fine aero grid of the space-mapping correction (NC NCS NS [REFINEMENT] or a "
+                         "name; richardson: the case's grid with aero.richardson)")
     ap.add_argument("--rounds", type=int, default=3, help="space-mapping rounds at most (with --fine-grid)")
     ap.add_argument("--switch-targets", action="store_true",
                     help="also fit the flap-mode switch stiffnesses to 20 and 300 N m/rad")
