@@ -8,7 +8,9 @@ rebuilt from the case, which is cheap and deterministic). Writes aero.npz (``mac
 ``panel_part``, ``areas``, ``integration``, ``symmetry``), adds ``k``, ``Q``, ``b_ref``,
 ``density``, ``mach`` to model.npz, reports the grid's boxes per wavelength at each k
 (a warning above the k the grid resolves), and plots aero_grid.png (the boxes with the modes'
-downwash) and aero_gaf.png (|Q_ij| and phase against k).
+downwash) and aero_gaf.png (|Q_ij| and phase against k). With ``aero.richardson`` the
+GAF is extrapolated from the case's grid and the grid nested in it (aero/richardson.py);
+aero.npz, the plots and the resolution are then the fine grid's.
 """
 from __future__ import annotations
 
@@ -153,10 +155,9 @@ def run(ctx) -> dict:
     table, result, t_aic = tabulate(ctx, grid, b_ref, k, motion, labels)
     extra = {}
     if a.richardson is not None:
-        n_case = grid.n
         grid, motion, table, result, t_fine, entry = _extrapolated(ctx, structure, modes, b_ref, k, labels,
                                                                    grid, result)
-        ctx.log(f"[aero] Richardson: the case's {n_case} boxes ({t_aic:.2f} s) and {grid.n} nested boxes "
+        ctx.log(f"[aero] Richardson: the case's {entry['case_grid_boxes']} boxes ({t_aic:.2f} s) and {grid.n} nested boxes "
                 f"({t_fine:.2f} s), order {entry['order']:g}, extrapolated up to k = "
                 f"{entry['extrapolated_up_to_k']:g} (the case grid's resolved k); the largest element "
                 f"change from the fine grid {entry['largest_change_fine_to_extrapolated']:.2%}")
