@@ -518,11 +518,12 @@ def space_mapping(problem, x, grid, fine, rounds, args, t0):
     return x, ev_f, history, sol
 
 
-def confirm_root_locus(data, family, p, out):
+def confirm_root_locus(data, family, p, out, grid=None):
     """Root locus of the full pipeline (modes, aero, rfa, flutter) at K_theta = 1000 N m/rad
-    on the case's own settings; returns results.json's flutter and rfa sections."""
+    on the case's own settings (the aero ``grid`` when given); returns results.json's
+    flutter and rfa sections."""
     from lco_continuation import api
-    case = case_with(data, family, p, hinge_stiffness=FLUTTER_K, name="fit_reference_wing_k1000")
+    case = case_with(data, family, p, grid=grid, hinge_stiffness=FLUTTER_K, name="fit_reference_wing_k1000")
     run = api.run(case, out, only=["flutter"])
     return run.results["flutter"], run.results["rfa"]
 
@@ -620,9 +621,9 @@ def report(problem, p, grid, sol, t0, args):
     print_evaluation(ev, problem.mesh, grid)
     if args.verify and args.targets == "tables":
         with tempfile.TemporaryDirectory() as tmp:
-            fl, rfa = confirm_root_locus(problem.data, problem.family, p, tmp)
+            fl, rfa = confirm_root_locus(problem.data, problem.family, p, tmp, grid)
         print(f"root locus after the RFA ({rfa['method']}, {rfa['n_lags']} lags, max normalized "
-              f"error {100 * rfa['max_error']:.2f} %), case settings, K_theta = {FLUTTER_K:g}:")
+              f"error {100 * rfa['max_normalized_error']:.2f} %), case settings, K_theta = {FLUTTER_K:g}:")
         print(f"  flutter {fl['speed']} m/s, {fl['frequency_hz']} Hz, {fl.get('mode')}; "
               f"p-k {fl['crosscheck']['speed']} m/s, {fl['crosscheck']['frequency_hz']} Hz")
         for c in fl["crossings"]:
