@@ -91,7 +91,7 @@ def _newton_iterations(problem, z, opts, bordered):
             # the hyperplane equation holds exactly after any Newton step)
             return _Corrected(z, F, J, it, True, resnorm)
         if small:
-            ok = bool(np.all(np.isfinite(J))) and resnorm <= max(opts.newton_tol, 1e3 * opts.step_tol)
+            ok = bool(np.all(np.isfinite(J))) and resnorm <= _stalled_tolerance(J, z, bordered, opts)
             return _Corrected(z, F, J, it, ok, resnorm)
         try:
             if bordered is None:
@@ -115,6 +115,21 @@ def _newton_iterations(problem, z, opts, bordered):
     resnorm = float(np.max(np.abs(F))) if F.size else 0.0
     ok = bool(np.all(np.isfinite(J))) and resnorm <= opts.newton_tol
     return _Corrected(z, F, J, opts.newton_max_iter, ok, resnorm)
+
+
+def _stalled_tolerance(J, z, bordered, opts) -> float:
+    """The residual accepted where the Newton steps have shrunk to ``step_tol``: at least
+    max(newton_tol, 1e3 step_tol), and for a numerically solvable system (condition
+    number of the corrector's matrix below 1e10) its round-off floor eps cond |J| (1 + |z|)
+    (max norms): the residual of a point known to machine precision, which a residual
+    that strongly amplifies its unknowns can leave far above an absolute tolerance."""
+    base = max(opts.newton_tol, 1e3 * opts.step_tol)
+    n = J.shape[0]
+    A = J[:, :n] if bordered is None else np.vstack([J, bordered[0][None, :]])
+    cond = np.linalg.cond(A)
+    if not np.isfinite(cond) or cond > 1e10:
+        return base
+    return max(base, float(np.finfo(float).eps * cond * np.abs(J).max() * (1.0 + np.abs(z).max())))
 
 
 def _tangent(J, guess):

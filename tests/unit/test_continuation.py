@@ -237,3 +237,20 @@ def test_an_inadmissible_solution_fails_the_correction_and_the_step_shrinks():
     assert np.all(br.u[:, 0] <= -0.7) and br.u[-1, 0] > -0.71
     assert br.status.startswith("stopped: step-size collapse") and "x above -0.7" in br.status
     assert not correct(prob, [-0.5], 0.3)[2] and correct(base, [-0.5], 0.3)[2]
+
+
+def test_a_residual_that_amplifies_round_off_is_accepted_at_its_floor():
+    """S (u - p^3) = 0 with S = 1e9: a point exact to machine precision has a residual of
+    about eps S |u| (1e-7), far above newton_tol; where the Newton steps have stalled, the
+    corrector accepts the round-off floor of its system (eps cond |J| (1 + |z|)) and the
+    branch is traced whole (with the absolute acceptance alone every corrector fails and
+    the step collapses). The points lie on the curve to machine precision."""
+    S = 1e9
+    prob = ContinuationProblem(lambda u, p: np.array([S * (u[0] - p ** 3)]),
+                               lambda u, p: np.array([[S, -3 * S * p ** 2]]), 1, "p")
+    opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=0.5, p_max=1.5, newton_tol=1e-9, step_tol=1e-11,
+                               max_points=2000)
+    br = continuation(prob, [0.7 ** 3], 0.7, opts)
+    assert br.completed and "left the parameter range" in br.reason, br.reason
+    assert br.p[-1] == pytest.approx(1.5, abs=1e-9)
+    assert np.max(np.abs(br.u[:, 0] - br.p ** 3)) < 1e-14
