@@ -219,16 +219,11 @@ def _at_vanished_excursion(m, near: float = 1e-4) -> bool:
 def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> ContinuationOptions:
     # folds to 1e-6 of the step: near a fold the tangent's parameter component (the
     # test) carries the corrector's error, about 1e-6 of the tangent, so it cannot be
-    # located closer; branch points to 1e-4 (their det test spans 1e-140 and less).
-    # A corrector whose residual grows from its fourth iteration on is not converging:
-    # on the reference wing's LCO 3 branch, the correctors that converge fall there to
-    # at most 0.13 of the previous residual per iteration, while those that fail wander
-    # without converging through all their 12 iterations
+    # located closer; branch points to 1e-4 (their det test spans 1e-140 and less)
     return ContinuationOptions(ds=opts.ds, ds_min=opts.ds_min, ds_max=opts.ds_max,
                                max_points=opts.max_points, p_min=opts.p_min / problem.p_scale,
                                p_max=opts.p_max / problem.p_scale, newton_tol=opts.newton_tol,
-                               step_tol=1e-12, newton_max_iter=12, newton_contraction=1.0,
-                               newton_target=4, max_angle=0.3,
+                               step_tol=1e-12, newton_max_iter=12, newton_target=4, max_angle=0.3,
                                detect_branch_points=True, event_tol=opts.event_tol, branch_point_tol=1e-4,
                                fold_tol=1e-6,
                                event_max_iter=60)
@@ -300,27 +295,44 @@ def _split_start(problem, before, after, change, fractions=(1.0, 0.5, 0.25, 0.1,
     times of the level on an old-sequence orbit a fraction of the way from ``before`` to
     ``after`` (all the way first, then closer to the grazing point, until the new orbit
     is certified with no other extremum beyond its region), solved at its parameter.
+    Where no such orbit exists beyond the grazing point, the branch turns back there (a
+    grazing-induced fold): the new sequence is then solved at the parameters mirrored to
+    the grazing point's near side, seeded by ``after``'s crossing times.
     Returns ``(problem, orbit, the grazing point in the new unknowns (a zero-length
     excursion), the direction to go on)`` or None."""
     _, k, t_e, side = change
     new = problem.with_sequence(after["orbit"].sequence.split(k, side))
     za = np.append(*problem.pack(after["orbit"].x0, after["orbit"].durations, after["orbit"].value))
     zb = np.append(*problem.pack(before["orbit"].x0, before["orbit"].durations, before["orbit"].value))
+    for start in _split_candidates(problem, new, before, after, zb, za, k, side, fractions):
+        g = before["orbit"]
+        kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
+        zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
+        return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
+    return None
+
+
+def _split_candidates(problem, new, before, after, zb, za, k: int, side: int, fractions):
+    """The certified orbits of the split sequence ``new`` (no other extremum beyond its
+    region, every duration positive) that :func:`_split_start` tries in turn: beyond
+    the grazing point first, then on its near side."""
     check = _monitor(new)
+
+    def certified(start):
+        if start is None:
+            return False
+        m = check(*new.pack(start.x0, start.durations, start.value))
+        return m["certified"] > 0.5 and m["margin"] >= 0 and m["shortest"] > 0
     for f in fractions:
         old = after["orbit"] if f == 1.0 else _between(problem, zb, za, f)
-        if old is None:
-            continue
-        start = _split_solve(new, old, k, side)
-        if start is None:
-            continue
-        m = check(*new.pack(start.x0, start.durations, start.value))
-        if m["certified"] > 0.5 and m["margin"] >= 0 and m["shortest"] > 0:
-            g = before["orbit"]
-            kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
-            zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
-            return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
-    return None
+        start = _split_solve(new, old, k, side) if old is not None else None
+        if certified(start):
+            yield start
+    a, b = after["orbit"], before["orbit"]
+    for f in fractions:
+        start = _split_solve(new, a, k, side, value=b.value - f * (a.value - b.value))
+        if certified(start):
+            yield start
 
 
 def _between(problem, zb, za, f):
@@ -335,9 +347,9 @@ def _between(problem, zb, za, f):
     return problem.orbit(u, p, res) if ok else None
 
 
-def _split_solve(new, old: SwitchingOrbit, k: int, side: int):
-    """The new sequence's orbit at ``old``'s parameter, seeded by the times where ``old``
-    crosses the level inside segment k around its extremum there."""
+def _split_solve(new, old: SwitchingOrbit, k: int, side: int, value=None):
+    """The new sequence's orbit at ``old``'s parameter (or ``value``), seeded by the times
+    where ``old`` crosses the level inside segment k around its extremum there."""
     seq, rs = old.sequence, old.regions
     margin, kk, t_e, sd = interior_margin(rs.flows, old.X, old.durations, seq, rs.breakpoints)
     if kk != k or sd != side or not margin < 0:
@@ -347,7 +359,7 @@ def _split_solve(new, old: SwitchingOrbit, k: int, side: int):
     times = excursion_times(fl, fl.weights(old.X[k]), float(old.durations[k]), hi if side > 0 else lo, side, t_e)
     if times is None:
         return None
-    return new.solve(old.x0, split_durations(old.durations, k, *times), old.value)
+    return new.solve(old.x0, split_durations(old.durations, k, *times), old.value if value is None else value)
 
 
 def _rotated(orb: SwitchingOrbit, shift: int):
