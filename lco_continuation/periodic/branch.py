@@ -304,12 +304,13 @@ def _split_start(problem, before, after, change, fractions=(1.0, 0.5, 0.25, 0.1,
     new = problem.with_sequence(after["orbit"].sequence.split(k, side))
     za = np.append(*problem.pack(after["orbit"].x0, after["orbit"].durations, after["orbit"].value))
     zb = np.append(*problem.pack(before["orbit"].x0, before["orbit"].durations, before["orbit"].value))
-    for start in _split_candidates(problem, new, before, after, zb, za, k, side, fractions):
-        g = before["orbit"]
-        kg, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
-        zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
-        return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
-    return None
+    start = next(_split_candidates(problem, new, before, after, zb, za, k, side, fractions), None)
+    if start is None:
+        return None
+    g = before["orbit"]
+    _, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
+    zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
+    return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
 
 
 def _split_candidates(problem, new, before, after, zb, za, k: int, side: int, fractions):
