@@ -305,29 +305,14 @@ def tabulated_model(case, structure, basis) -> AeroelasticModel:
                       near_field_strips=a.near_field_strips)
     Q = gaf(table, motion_from_structure(structure, grid, basis.Phi), grid.areas).Q
     if a.richardson is not None:
-        Q = _extrapolated(case, structure, basis, k, b_ref, grid, Q)
+        from lco_continuation.aero.richardson import extrapolated_for_case
+        Q = extrapolated_for_case(case, structure, basis.Phi, k, b_ref, grid, Q)[4]
     n = basis.GM.shape[0]
     z = np.zeros((n, n))
     return AeroelasticModel(GM=basis.GM, GC=z, GK0=basis.GK0, hinge_row=basis.hinge_row,
                             P1=z, P2=z, P3=z, D=np.zeros((n, 0)), E=np.zeros((0, n)),
                             R=np.zeros(0), b_ref=b_ref, density=case.flight.density,
                             mach=case.flight.mach, k=k, Q=Q)
-
-
-def _extrapolated(case, structure, basis, k, b_ref, grid, Q):
-    """``aero.richardson``: the GAF extrapolated from ``Q`` on the case's ``grid`` and the
-    nested finer grid, as the aero stage does (aero/richardson.py)."""
-    from lco_continuation.aero import BoxGeometry, refined_grid_for_case
-    from lco_continuation.aero.resolution import resolved_k
-    from lco_continuation.aero.richardson import extrapolated
-    a, r = case.aero, case.aero.richardson
-    fine = refined_grid_for_case(case, r.refinement)
-    table = aic_table(fine.corners, case.flight.mach, k, b_ref, method=a.method,
-                      integration=a.integration, symmetry=a.symmetry,
-                      near_field_strips=a.near_field_strips)
-    Qf = gaf(table, motion_from_structure(structure, fine, basis.Phi), fine.areas).Q
-    resolved = k <= resolved_k(BoxGeometry.from_corners(grid.corners).chord, b_ref)
-    return extrapolated(Q, Qf, r.refinement, r.order, resolved)
 
 
 def split_crossings(crossings):

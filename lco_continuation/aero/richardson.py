@@ -44,3 +44,25 @@ def change_summary(Q_case: np.ndarray, Q_fine: np.ndarray, Q: np.ndarray, resolv
     scale = np.where(scale > 0, scale, 1.0)
     return {"largest_change_case_to_fine": float((np.abs(Q_fine[use] - Q_case[use]) / scale).max()),
             "largest_change_fine_to_extrapolated": float((np.abs(Q[use] - Q_fine[use]) / scale).max())}
+
+
+def extrapolated_for_case(case, structure, modes, k, b_ref: float, coarse_grid, Q_case, labels=None):
+    """``aero.richardson`` on a wing case: the AIC table of the grid nested in the case's
+    (:func:`~.panels.refined_grid_for_case`) at ``k`` with the case's aero settings, the
+    GAF of the FE ``modes`` on it, and the table extrapolated from ``Q_case`` (the GAF on
+    ``coarse_grid``) at the reduced frequencies ``coarse_grid`` resolves
+    (:func:`~.resolution.resolved_k`). Returns (the fine grid, its motion, its AIC table,
+    its GAF, the extrapolated Q, the resolved mask)."""
+    from .aic import aic_table
+    from .gaf import gaf, motion_from_structure
+    from .panels import BoxGeometry, refined_grid_for_case
+    from .resolution import resolved_k
+    a, rich = case.aero, case.aero.richardson
+    grid = refined_grid_for_case(case, rich.refinement)
+    motion = motion_from_structure(structure, grid, modes)
+    table = aic_table(grid.corners, float(case.flight.mach), k, b_ref, method=a.method,
+                      integration=a.integration, symmetry=a.symmetry, near_field_strips=a.near_field_strips)
+    fine = gaf(table, motion, grid.areas, labels=labels)
+    resolved = np.asarray(k) <= resolved_k(BoxGeometry.from_corners(coarse_grid.corners).chord, b_ref)
+    Q = extrapolated(Q_case, fine.Q, rich.refinement, rich.order, resolved)
+    return grid, motion, table, fine, Q, resolved

@@ -120,20 +120,17 @@ def write(ctx, grid, b_ref: float, table, result, motion, labels) -> None:
 
 
 def _extrapolated(ctx, structure, modes, b_ref: float, k, labels, coarse_grid, coarse):
-    """``aero.richardson``: the table on the nested finer grid and the GAF extrapolated
-    from it and the GAF ``coarse`` of the case's grid ``coarse_grid`` at the reduced
-    frequencies that grid resolves (aero.richardson). Returns (the fine grid, its
-    motion, its AIC table, the extrapolated GAF, seconds, the results entry)."""
+    """``aero.richardson``: the GAF extrapolated from the GAF ``coarse`` of the case's grid
+    ``coarse_grid`` and the nested grid's (aero.richardson.extrapolated_for_case).
+    Returns (the fine grid, its motion, its AIC table, the extrapolated GAF, seconds,
+    the results entry)."""
     from dataclasses import replace
-    from ..aero import refined_grid_for_case
-    from ..aero.richardson import change_summary, extrapolated
+    from ..aero.richardson import change_summary, extrapolated_for_case
     rich = ctx.case.aero.richardson
-    grid = refined_grid_for_case(ctx.case, rich.refinement)
-    motion = motion_from_structure(structure, grid, modes)
-    table, fine, t_aic = tabulate(ctx, grid, b_ref, k, motion, labels)
-    k_res = resolved_k(BoxGeometry.from_corners(coarse_grid.corners).chord, b_ref)
-    resolved = np.asarray(k) <= k_res
-    Q = extrapolated(coarse.Q, fine.Q, rich.refinement, rich.order, resolved)
+    t0 = time.perf_counter()
+    grid, motion, table, fine, Q, resolved = extrapolated_for_case(ctx.case, structure, modes, k, b_ref,
+                                                                   coarse_grid, coarse.Q, labels)
+    t_aic = time.perf_counter() - t0
     entry = {"refinement": int(rich.refinement), "order": float(rich.order),
              "case_grid_boxes": int(coarse_grid.n), "fine_grid_boxes": int(grid.n),
              "extrapolated_up_to_k": float(np.asarray(k)[resolved].max()),
