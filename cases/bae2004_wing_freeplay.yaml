@@ -3,45 +3,43 @@
 # Struct. 19 (docs/references.md).
 #
 # Material and thickness are the study's (aluminium plate, 6 mm). The study does not
-# dimension its planform; its dimensions (root/tip chord, semi-span, LE sweep, control-
-# surface span and chord fraction; not material, thickness, mesh or actuator) were found with
-#     python scripts/fit_reference_wing.py --start-table1   (scipy least_squares, fixed start)
-# fitting BOTH the DIRECT finite-element frequencies at K_theta = 400 N m/rad (Table 1, first
-# four, in the study's order) and the linear flutter at K_theta = 1000 N m/rad, M 0.7,
-# rho 1.23 kg/m^3 (Table 2; p-k on the tabulated doublet-lattice GAF of this case's aero
-# settings, the first torsion - second bending coalescence):
-#     Table 1 target  15.61  52.79  64.33  86.38 Hz
-#             fitted  15.623 51.392 66.009 85.436 Hz (+0.08 -2.65 +2.61 -1.09 %; mesh 16 x 28)
-#     first bending, first torsion, torsion-flapping, second bending (identified
-#     automatically: lco_continuation.structure.character)
-#     Table 2 target  196.9 m/s, 79.6 Hz;  p-k 200.97 m/s, 79.42 Hz (+2.1 %, -0.2 %)
-#     (the bending-torsion crossing near 30 Hz is at 276 m/s); root locus after the RFA:
-#     docs/structure.md, "Reference wing fit".
-# The LE sweep (10.05 deg) and the control surface (0.05-0.65 semi-span) ended at or near
-# the fit's bounds (10 deg, 0.05, 0.60 of span). Prediction, not fitted: the flap-dominated
-# mode changes index at K_theta = 21.6 (1st -> 2nd mode), 337 (2nd -> 3rd) and
-# 667 N m/rad (3rd -> 4th); the study's Fig. 4: near 20 and 300 N m/rad.
+# dimension its planform; root and tip chord, semi-span, LE sweep, the control surface's
+# span and chord fraction and the actuator fitting's width were fitted to every linear
+# figure the study gives, on this case's aerodynamics (aero.richardson below: the GAF
+# extrapolated from the 192-box grid and the 768 boxes nested in it), with
+#     python scripts/fit_reference_wing.py --fine-grid richardson --targets all --rounds 2
+# (space mapping, wide family; docs/structure.md, "Refit on the extrapolated aerodynamics"):
+#     Table 1 (direct, K_theta = 400 N m/rad)  15.61  52.79  64.33  86.38 Hz
+#                                       fitted +1.95  +0.24  +0.33  -0.16 %  (mesh 16 x 28)
+#     Table 2 (K_theta = 1000 N m/rad, M 0.7, rho 1.23 kg/m^3)  196.9 m/s, 79.6 Hz;
+#             p-k 196.36 m/s, 80.20 Hz (-0.3 %, +0.8 %)
+#     Fig. 4 switches  20, 300 N m/rad;  fitted 19.7, 308
+#     Fig. 5 minima    about 30 m/s, 20 Hz;  fitted 31.2 m/s, 15.6 Hz (the frequency is
+#                      locked to the first bending mode: docs/structure.md)
+#                      about 125 m/s, 60 Hz; fitted 121.0 m/s, 55.0 Hz
 name: bae2004_wing_freeplay
 model: wing
 structure:
   material: {youngs_modulus: 72.0e+9, density: 2800.0, poisson: 0.33}
   thickness: 0.006
   planform:
-    root_chord: 0.6261      # m
-    tip_chord: 0.2371       # m
-    semi_span: 0.6377       # m
-    le_sweep_deg: 10.051
+    root_chord: 0.7047      # m
+    tip_chord: 0.2293       # m
+    semi_span: 0.6415       # m
+    le_sweep_deg: 24.838
   control_surface:
-    span_start: 0.0500      # fraction of the semi-span
-    span_end: 0.6497
-    chord_fraction: 0.2093  # of the local chord
-    actuator_span: 0.2      # actuator fitting: 20 % of the control-surface span at its root
+    span_start: 0.0326      # fraction of the semi-span
+    span_end: 0.6148
+    chord_fraction: 0.1754  # of the local chord
+    actuator_span: 0.127    # actuator fitting: 12.7 % of the control-surface span at its root
   mesh: {chordwise: 16, spanwise: 28}
   n_modes: 8                # fictitious-mass modes (the study keeps 8)
 hinge:
   stiffness: 3000.0         # K_theta, N m/rad (the study's nonlinear example)
   freeplay_deg: 0.125       # delta, half gap
   stiffness_ratio: 0.0      # pure free-play
+aero:
+  richardson: {}            # grid-converged GAF (docs/aero.md, grid study): refinement 2, order 1
 flight:
   mach: 0.7
   density: 1.23

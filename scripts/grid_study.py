@@ -36,6 +36,8 @@ ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "bae2004_wing_freeplay.yaml"
 DOC = ROOT / "docs" / "aero.md"
 BEGIN, END = "<!-- grid-study: begin (scripts/grid_study.py --write) -->", "<!-- grid-study: end -->"
+NESTED_BEGIN = "<!-- nested-grid-study: begin (scripts/grid_study.py --grids case --nested --write) -->"
+NESTED_END = "<!-- nested-grid-study: end -->"
 
 #: name -> (chordwise boxes ahead of the hinge, behind it, spanwise strips)
 GRIDS = {
@@ -47,9 +49,13 @@ GRIDS = {
 #: refinement families: name -> [(refinement factor r, grid), ...] (h = 1 / r)
 FAMILIES = {
     "both": [(1, "r1"), (2, "r2"), (3, "r3"), (4, "r4")],
+    "nested": [(1, "case"), (2, "n2"), (3, "n3"), (4, "n4")],
     "chordwise": [(1, "r1"), (2, "c2"), (3, "c3"), (4, "c4")],
     "spanwise": [(1, "r1"), (2, "s2"), (3, "s3"), (4, "s4")],
 }
+#: the nested family: name -> refinement factor r of the case's own grid, every box divided
+#: into r x r (aero.refined_grid_for_case, the grids aero.richardson extrapolates from)
+NESTED = {"n2": 2, "n3": 3, "n4": 4}
 #: Fig. 5's two minima: the hinge-stiffness windows they are sought in (N m/rad), as
 #: scripts/make_validation.py reads them
 MINIMA = ((5.0, 60.0), (100.0, 800.0))
@@ -114,7 +120,7 @@ def triples(n: int):
 def _grid_case(base, nc, ncs, ns):
     changes = {"name": f"{base.name}_grid_{nc}_{ncs}_{ns}", "aero.chordwise_boxes": nc,
                "aero.control_surface_chordwise_boxes": ncs, "aero.spanwise_boxes": ns,
-               "hinge.stiffness": 1000.0}
+               "hinge.stiffness": 1000.0, "aero.richardson": None}
     entries = ((nc + ncs) * ns) ** 2 * len(base.aero.reduced_frequencies)
     if entries > base.limits.aic_entries:
         # the finest grids: AIC table of 12 x 3840^2 complex entries (2.8 GB) at most
@@ -266,6 +272,96 @@ def extrapolated_table(rows) -> str:
     return "\n".join(out) + "\n"
 
 
+def _pk_minimum(model, window, speeds, tol):
+    """Fig. 5's minimum in ``window`` (N m/rad) by p-k on the tabulated GAF: the lowest
+    flutter speed of 24 stiffnesses spaced evenly in log K over the window, refined as
+    :func:`_minimum` does. Returns (K, speed, frequency) or Nones."""
+    from lco_continuation.flutter import pk_flutter
+
+    def flutter(K):
+        return pk_flutter(model, K, speeds, tol=tol).flutter
+    sweep = []
+    for K in np.geomspace(window[0], window[1], 24):
+        c = flutter(float(K))
+        sweep.append({"stiffness": float(K), "speed": None if c is None else float(c.speed)})
+    return _minimum(flutter, sweep, window)
+
+
+def nested_family(base, runs: Path, log=print) -> list:
+    """The nested family on the case's planform: p-k at K = 1000 and 3000 and Fig. 5's
+    minima (p-k) on the grids of :data:`NESTED`, each the case's own grid with every box
+    divided r x r. The modes and structural matrices are those of grid "case"'s run (run
+    first); each grid's AIC table and GAF, no RFA. Returns rows of :func:`grid_table`
+    (root-locus entries None)."""
+    import dataclasses
+    from lco_continuation.aero import aic_table, refined_grid_for_case
+    from lco_continuation.aero.gaf import gaf, motion_from_structure
+    from lco_continuation.flutter import pk_flutter
+    from lco_continuation.model import AeroelasticModel
+    from lco_continuation.stages.aero_wing import reference_semichord
+    from lco_continuation.structure import build_structure
+    case = _grid_case(base, *GRIDS["case"])
+    folder = runs / case.name
+    model = AeroelasticModel.from_npz(folder / "model.npz")
+    with np.load(folder / "structure.npz") as z:
+        modes = z["modes"]
+    structure = build_structure(case.structure)
+    k = np.asarray(case.aero.reduced_frequencies, float)
+    speeds, tol = case.flight.speeds.values(), case.flutter.speed_tolerance
+    rows = []
+    for name, r in NESTED.items():
+        t0 = time.perf_counter()
+        grid = refined_grid_for_case(case, r)
+        table = aic_table(grid.corners, case.flight.mach, k, reference_semichord(case), method=case.aero.method,
+                          integration=case.aero.integration, symmetry=case.aero.symmetry)
+        m = dataclasses.replace(model, k=k, Q=gaf(table, motion_from_structure(structure, grid, modes), grid.areas).Q)
+        seconds = time.perf_counter() - t0
+        a = case.aero
+        row = {"name": name, "grid": (r * a.chordwise_boxes, r * a.control_surface_chordwise_boxes,
+                                      r * a.spanwise_boxes), "boxes": grid.n,
+               "pk1000": _crossing(pk_flutter(m, 1000.0, speeds, tol=tol).flutter),
+               "pk3000": _crossing(pk_flutter(m, 3000.0, speeds, tol=tol).flutter),
+               "rl1000": (None, None), "rl3000": (None, None), "rfa_error": None, "per_wavelength": None,
+               "seconds": {"aero": seconds}, "actions": {}, "wall": seconds}
+        for j, window in enumerate(MINIMA):
+            K, U, fz = _pk_minimum(m, window, speeds, tol)
+            row[f"pkmin{j + 1}"], row[f"pkmin{j + 1}_K"] = (U, fz), K
+            row[f"min{j + 1}"], row[f"min{j + 1}_K"] = (None, None), None
+        log(f"{name} ({grid.n} boxes, {seconds:.0f} s): p-k {row['pk1000'][0]:.3f} / {row['pk3000'][0]:.3f} m/s, "
+            f"minima {row['pkmin1'][0]} / {row['pkmin2'][0]}")
+        rows.append(row)
+    return rows
+
+
+def case_run(base, runs: Path) -> dict:
+    """The case as it is (its own grid and ``aero`` section, ``aero.richardson`` included)
+    at K = 1000: the pipeline's flutter run. Returns {boxes, rl1000, pk1000, pk3000,
+    rfa_error, aero seconds}."""
+    from lco_continuation.flutter import pk_flutter
+    case = api.changed(base, {"name": f"{base.name}_as_is_1000", "hinge.stiffness": 1000.0})
+    r = api.run(case, runs / case.name, only=["flutter"], quiet=True)
+    f = r.results["flutter"]
+    cc = f.get("crosscheck") or {}
+    rich = r.results["aero"].get("richardson") or {}
+    pk3000 = pk_flutter(r.model(), 3000.0, case.flight.speeds.values(), tol=case.flutter.speed_tolerance).flutter
+    return {"richardson": rich, "rl1000": (f.get("speed"), f.get("frequency_hz")),
+            "pk1000": (cc.get("speed"), cc.get("frequency_hz")), "pk3000": _crossing(pk3000),
+            "rfa_error": r.results["rfa"].get("max_normalized_error"), "aero": r.stages["aero"].get("seconds")}
+
+
+def case_table(c: dict) -> str:
+    def sf(u):
+        return "none" if u[0] is None else f"{u[0]:.2f} m/s, {u[1]:.2f} Hz"
+    rich = c["richardson"]
+    grids = (f"{rich['case_grid_boxes']} + {rich['fine_grid_boxes']} boxes, r = {rich['refinement']}, "
+             f"p = {rich['order']:g}") if rich else "the case's grid"
+    out = ["| the case as it is | aero | p-k K = 1000 | root locus K = 1000 | p-k K = 3000 | RFA error | aero stage |",
+           "|---|---|---|---|---|---|---|",
+           f"| {'aero.richardson' if rich else 'plain grid'} | {grids} | {sf(c['pk1000'])} | {sf(c['rl1000'])} "
+           f"| {sf(c['pk3000'])} | {_f(100 * c['rfa_error'], '{:.2f} %')} | {_f(c['aero'], '{:.1f} s')} |"]
+    return "\n".join(out) + "\n"
+
+
 def diagnostics_table(rows) -> str:
     out = ["| variation | chordwise + on the CS, spanwise | boxes | k values | p-k K = 1000 | p-k K = 3000 |",
            "|---|---|---|---|---|---|"]
@@ -346,10 +442,11 @@ def convergence_table(conv) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_doc(text: str, doc: Path = DOC) -> None:
-    """Replace the block between the grid-study markers of ``doc`` with ``text``."""
+def write_doc(text: str, doc: Path = DOC, markers=(BEGIN, END)) -> None:
+    """Replace the block between ``markers`` (the grid-study block's by default) of
+    ``doc`` with ``text``."""
     src = doc.read_text()
-    a, b = src.index(BEGIN) + len(BEGIN), src.index(END)
+    a, b = src.index(markers[0]) + len(markers[0]), src.index(markers[1])
     doc.write_text(src[:a] + "\n" + text + src[b:])
 
 
@@ -365,16 +462,25 @@ def main(argv=None) -> int:
     ap.add_argument("--diagnostics", action="store_true",
                     help="also the p-k-only variations of DIAGNOSTICS (part-wise refinement, strips "
                          "not uniform, a denser k table, parabolic integration; needs grid r1)")
+    ap.add_argument("--nested", action="store_true",
+                    help="also the nested family n2-n4 (the case's grid refined r x r; p-k only; needs grid "
+                         "case) and the case's own run with its aero.richardson, and write to the "
+                         "nested-grid-study block")
+    ap.add_argument("--case", type=Path, default=CASE, help=f"the case whose planform is studied (default {CASE.name})")
     ap.add_argument("--write", action="store_true", help="replace the grid-study block of docs/aero.md")
     a = ap.parse_args(argv)
     names = [g.strip() for g in a.grids.split(",") if g.strip()]
     unknown = [g for g in names if g not in GRIDS]
     if unknown:
         ap.error(f"unknown grids {unknown}; known: {', '.join(GRIDS)}")
-    base = api.load_case(CASE)
+    base = api.load_case(a.case)
     rows = [run_grid(base, g, a.runs, log=lambda s: print(s, file=sys.stderr, flush=True)) for g in names]
+    if a.nested:
+        rows += nested_family(base, a.runs, log=lambda s: print(s, file=sys.stderr, flush=True))
     full = {g: float(t) for g, t in a.full_job or []}
     text = grid_table(rows, full) + "\n" + convergence_table(convergence(rows))
+    if a.nested:
+        text += "\n" + case_table(case_run(base, a.runs))
     names_set = set(names)
     if all(g in names_set for pair in EXTRAPOLATED for g in pair):
         text += "\n" + extrapolated_table(extrapolated_gaf(base, a.runs, log=lambda s: print(s, file=sys.stderr,
@@ -384,7 +490,7 @@ def main(argv=None) -> int:
                                                                                     flush=True)))
     print(text)
     if a.write:
-        write_doc(text)
+        write_doc(text, markers=(NESTED_BEGIN, NESTED_END) if a.nested else (BEGIN, END))
     return 0
 
 

@@ -16,15 +16,18 @@ CASES = sorted((ROOT / "cases").glob("*.yaml"))
 
 
 @pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
-def test_shipped_cases_fit_their_limits_tenfold(path, capsys):
+def test_shipped_cases_fit_their_limits_fivefold(path, capsys):
+    """Every shipped case runs on the default limits with room to spare: each estimate at
+    most a fifth of its limit (the wing cases' aero.richardson grid, 768 boxes and
+    7.1e6 AIC entries, is 15 % of the box limit)."""
     assert main(["check", str(path)]) == 0, capsys.readouterr().err
     case = load_case(path)
     for e in estimate(case):
         limit = getattr(case.limits, e.limit)
         if e.limit == "memory_gib":
-            assert e.value < limit / 10, e
+            assert e.value < limit / 5, e
         else:
-            assert e.value <= limit / 10, e
+            assert e.value <= limit / 5, e
 
 
 def _wing(mesh, control_surface=None):
@@ -48,12 +51,18 @@ def test_fe_dofs_estimate_is_the_models_count(chordwise, spanwise, control_surfa
     assert est == build_structure(case.structure).ndof
 
 
-def test_aero_boxes_estimate_is_the_grid():
-    from lco_continuation.aero import grid_for_case
-    case = parse_case(_wing({"chordwise": 6, "spanwise": 8}))
+@pytest.mark.parametrize("richardson", [None, {"refinement": 2}, {"refinement": 3}])
+def test_aero_boxes_estimate_is_the_grid(richardson):
+    """The box estimate is the grid the aero stage builds: the case's own, or with
+    aero.richardson the nested fine grid (the larger of the two tables)."""
+    from lco_continuation.aero import grid_for_case, refined_grid_for_case
+    data = _wing({"chordwise": 6, "spanwise": 8})
+    data["aero"] = {"richardson": richardson}
+    case = parse_case(data)
+    grid = grid_for_case(case) if richardson is None else refined_grid_for_case(case, richardson["refinement"])
     est = {e.limit: e.value for e in estimate(case)}
-    assert est["aero_boxes"] == grid_for_case(case).n
-    assert est["aic_entries"] == grid_for_case(case).n ** 2 * len(case.aero.reduced_frequencies)
+    assert est["aero_boxes"] == grid.n
+    assert est["aic_entries"] == grid.n ** 2 * len(case.aero.reduced_frequencies)
 
 
 def test_sample_rate_bound_is_the_integrators():
@@ -67,7 +76,7 @@ def test_sample_rate_bound_is_the_integrators():
 def test_a_limit_is_raised_by_a_case_key():
     data = _wing({"chordwise": 150, "spanwise": 150})
     with pytest.raises(CaseError, match=r"structure.mesh: finite-element degrees of freedom: "
-                                        r"about 6\.823e\+04, more than the limit 6e\+04"):
+                                        r"about 6\.819e\+04, more than the limit 6e\+04"):
         parse_case(data)
     data["limits"] = {"fe_dofs": 100_000}
     assert parse_case(data).limits.fe_dofs == 100_000

@@ -169,28 +169,27 @@ def test_hinge_sweep_labels_every_point(wing):
     assert len({c.origin for c in found}) >= 3
 
 
-def test_richardson_table_meets_the_grid_study(wing, tmp_path_factory):
-    """aero.richardson (the case's 192 boxes and the 768 nested in them, p = 1): p-k
-    flutter at K = 1000 N m/rad on the extrapolated table within 0.5 % of the grid
-    study's Richardson estimate, 187.6 m/s (docs/aero.md: the three finest grids of
-    another family, 960 to 3840 boxes, observed order 0.96-0.98), where the case's grid
-    alone is 7 % above it."""
+def test_case_flutter_meets_the_nested_grid_study(wing, tmp_path_factory):
+    """The grid study (docs/aero.md, "Nested grids of the case's planform":
+    scripts/grid_study.py --grids case --nested): the case's own grid and the grids nested
+    in it, every box divided 2 x 2, 3 x 3 and 4 x 4 (192 to 3072 boxes), converge at
+    first order (observed orders 1.01-1.05 at K = 1000), Richardson's estimate from the
+    finest triple 195.98 m/s (195.68-195.98 from all four triples). The case's table
+    (aero.richardson: its 192 boxes and the 768 nested in them, p = 1) gives p-k flutter at
+    K = 1000 within 0.5 % of it, where the case's grid alone is 9 % above it."""
     import dataclasses
-    import yaml
-    from lco_continuation.cases import parse_case
+    from lco_continuation.api import changed
     from lco_continuation.flutter import pk_flutter
     from lco_continuation.pipeline import run_case
-    case, _, _, model = wing
-    from pathlib import Path
-    d = yaml.safe_load((Path(__file__).resolve().parents[2] / "cases" / "bae2004_wing_freeplay.yaml").read_text())
-    d.setdefault("aero", {})["richardson"] = {"refinement": 2, "order": 1.0}
-    out = tmp_path_factory.mktemp("wing_richardson")
-    res = run_case(parse_case(d), out, only=["aero"], quiet=True, log=lambda m: None)["aero"]
-    assert res["richardson"]["case_grid_boxes"] == 192 and res["richardson"]["fine_grid_boxes"] == 768
+    case, _, res, model = wing
+    assert res["aero"]["richardson"]["case_grid_boxes"] == 192
+    assert res["aero"]["richardson"]["fine_grid_boxes"] == 768
+    out = tmp_path_factory.mktemp("wing_plain_grid")
+    run_case(changed(case, {"aero.richardson": None}), out, only=["aero"], quiet=True, log=lambda m: None)
     with np.load(out / "model.npz") as z:
-        extrapolated = dataclasses.replace(model, k=z["k"], Q=z["Q"])
+        plain = dataclasses.replace(model, k=z["k"], Q=z["Q"])
     speeds = np.arange(150.0, 230.1, 5.0)
-    case_grid = pk_flutter(model, 1000.0, speeds).flutter
-    rich = pk_flutter(extrapolated, 1000.0, speeds).flutter
-    assert case_grid.speed / 187.6 - 1 > 0.06
-    assert abs(rich.speed / 187.6 - 1) < 0.005, rich.speed
+    case_grid = pk_flutter(plain, 1000.0, speeds).flutter
+    rich = pk_flutter(model, 1000.0, speeds).flutter
+    assert case_grid.speed / 195.98 - 1 > 0.06
+    assert abs(rich.speed / 195.98 - 1) < 0.005, rich.speed

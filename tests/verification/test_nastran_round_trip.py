@@ -59,7 +59,8 @@ def exported(tmp_path_factory):
             "nastran": {"deck": deck.name, "hinge": {"element": 900001},
                         "n_modes": case.structure.n_modes},
             "hinge": case.hinge.model_dump(), "flight": case.flight.model_dump(),
-            "aero": case.aero.model_dump(), "rfa": case.rfa.model_dump()}
+            # a deck's boxes are its CAERO1's: the extrapolation to a nested grid is the wing case's
+            "aero": {**case.aero.model_dump(), "richardson": None}, "rfa": case.rfa.model_dump()}
     imported = out / "round_trip.yaml"
     imported.write_text(yaml.safe_dump(spec))
     return case, deck, imported
@@ -99,7 +100,8 @@ def test_boxes_round_trip(models):
     case, _, g0, bulk, _, g1 = models
     np.testing.assert_allclose(g1.corners, g0.corners, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(g1.part, g0.part)
-    assert 0.5 * bulk.refc == pytest.approx(0.5 * (0.6261 + 0.2371) / 2, rel=1e-12)
+    plan = case.structure.planform
+    assert 0.5 * bulk.refc == pytest.approx(0.5 * (plan.root_chord + plan.tip_chord) / 2, rel=1e-12)
     assert bulk.symxz == 1 and bulk.control_surface[0] == "FLAP"
 
 
@@ -154,10 +156,11 @@ def test_box_motion_and_gaf_round_trip(models):
 @pytest.mark.slow
 def test_flutter_round_trip(exported, tmp_path):
     """Root-locus and p-k flutter of the imported deck against the built-in wing's, both
-    with the lag roots fixed (module docstring), to 1e-8."""
+    with the lag roots fixed (module docstring) and on the case's own box grid (no
+    aero.richardson, which a deck's CAERO1 cannot carry), to 1e-8."""
     case, _, imported = exported
     fixed = {"rfa.optimize_lags": False}
-    r0 = run_case(changed(case, fixed), tmp_path / "own", only=["flutter"], quiet=True,
+    r0 = run_case(changed(case, {**fixed, "aero.richardson": None}), tmp_path / "own", only=["flutter"], quiet=True,
                   log=lambda m: None)["flutter"]
     r1 = run_case(changed(load_case(imported), fixed), tmp_path / "imported", only=["flutter"],
                   quiet=True, log=lambda m: None)["flutter"]
