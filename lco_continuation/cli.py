@@ -128,8 +128,12 @@ def main(argv=None) -> int:
     only, problem = _run_arguments(args)
     if problem:
         return _bad_input(problem)
+    import logging
     import matplotlib
     matplotlib.use("Agg")          # figures go to files; no window opens
+    # a lost worker's result is reported by the map stage as a finding of its own; the
+    # client's "Couldn't gather ... rescheduling" warnings would only precede it
+    logging.getLogger("distributed.client").setLevel(logging.ERROR)
     from .progress import Console
     from .reporting.closing import closing_lines
     console = Console(quiet=args.quiet)

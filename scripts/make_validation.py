@@ -291,14 +291,31 @@ def families(branches):
     for b in branches if isinstance(branches, list) else []:
         if b["method"] != "harmonic_balance" or not b["points"]:
             continue
-        pts = sorted(b["points"], key=lambda p: p["speed"])
+        pts = b["points"]
         f = np.array([p["frequency_hz"] for p in pts])
         U = np.array([p["speed"] for p in pts])
-        st = [p["speed"] for p in pts if p.get("stable")]
-        rows.append({"family": b["family"], "f": f, "U": U, "f_lo": f.min(), "f_hi": f.max(),
+        stable = np.array([bool(p.get("stable")) for p in pts])
+        st = U[stable]
+        rows.append({"family": b["family"], "f": f, "U": U, "stable": stable, "f_lo": f.min(), "f_hi": f.max(),
                      "U_lo": U.min(), "U_hi": U.max(),
-                     "stable_speeds": [min(st), max(st)] if st else None, "status": b["status"]})
+                     "stable_speeds": [float(st.min()), float(st.max())] if st.size else None,
+                     "status": b["status"]})
     return rows
+
+
+def at_speed(family, speed):
+    """The orbits of a branch (:func:`families`) at ``speed``: every place where the
+    branch, in its own order, passes through that speed (a folded branch passes more
+    than once), as (frequency interpolated between the two points, stable) with
+    "stable" that of the point nearer the speed."""
+    U, f, st = family["U"], family["f"], family["stable"]
+    out = []
+    for i in range(U.size - 1):
+        lo, hi = sorted((U[i], U[i + 1]))
+        if lo <= speed <= hi and U[i] != U[i + 1] and not (i and U[i] == speed):
+            w = (speed - U[i]) / (U[i + 1] - U[i])
+            out.append((float(f[i] + w * (f[i + 1] - f[i])), bool(st[i] if w < 0.5 else st[i + 1])))
+    return out
 
 
 #: the study's LCO types: frequency band used to recognise ours, and its quoted point
@@ -336,12 +353,16 @@ def wing_lco(runs, quick):
                 continue
             for x in match:
                 used.add(x["family"])
-                if x["U_lo"] <= Uq <= x["U_hi"]:
-                    ours, where = float(np.interp(Uq, x["U"], x["f"])), f"at {Uq:g} m/s"
+                at = at_speed(x, Uq)
+                if at:
+                    ours, _ = min(at, key=lambda fs: abs(fs[0] - fq))
+                    where = f"at {Uq:g} m/s"
+                    orbits = "; its orbits there: " + ", ".join(
+                        f"{fz:.1f} Hz {'stable' if ok else 'unstable'}" for fz, ok in at)
                 else:
-                    ours, where = float(np.median(x["f"])), "median (quoted speed outside the branch)"
+                    ours, where, orbits = float(np.median(x["f"])), "median (quoted speed outside the branch)", ""
                 t.add(f"{label}: {expect} in the study; frequency {where}", fq if present else expect,
-                      ours, "Hz", f"branch '{x['family']}': {_describe(x)}")
+                      ours, "Hz", f"branch '{x['family']}': {_describe(x)}{orbits}")
         for x in fams:
             if x["family"] not in used:
                 t.add("other family (no counterpart named in the study)", None, float(np.median(x["f"])),

@@ -179,7 +179,9 @@ def _seed(tr: _Tracer, fam, picks):
                 continue
             for hold in (False, True):
                 s = trh.seed(fam.amplitude[j], fam.omega[j], U, hold_parameter=hold)
-                found = seed_orbit(*s) if s is not None else None
+                if s is None or not tr.speeds[0] <= s[0].parameter_value(s[2]) <= tr.speeds[-1]:
+                    continue
+                found = seed_orbit(*s)
                 if found is not None and tr.speeds[0] <= found[1].value <= tr.speeds[-1] and \
                         abs(2 * np.pi / found[1].period - fam.omega[j]) <= 0.1 * fam.omega[j]:
                     return found

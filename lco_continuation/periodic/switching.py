@@ -272,7 +272,10 @@ class SwitchingProblem:
         Numerical Methods for Unconstrained Optimization, 1983, sec. 6.3) and no
         duration may shrink by more than 90 % in one step (a rough seed of a short
         excursion). None if it does not converge to ``tol`` (scaled residual) with
-        positive durations."""
+        positive durations, or if the region flows at ``value`` have no well-conditioned
+        closed form (a seed far outside the family, e.g. at a speed near zero)."""
+        if not self.regions(value).ok:
+            return None
         plain = self._plain_newton(x0, tau, value, tol)
         if plain is not None:
             return plain

@@ -160,6 +160,17 @@ def _apply(function, x):
     return function(x)
 
 
+def _result(future, finished: int, total: int):
+    """A finished row's value; :class:`WorkersLost` where it went away with the worker
+    that held it before it was gathered (the scheduler then cancels the future)."""
+    from concurrent.futures import CancelledError
+    try:
+        return future.result()
+    except CancelledError:
+        raise WorkersLost("a finished map row was lost with the worker that held it (the workers "
+                          "that held its inputs went away)", finished, total) from None
+
+
 def dask_map(on_result: Callable[[object, object], None], workers: Optional[int] = None,
              scheduler: Optional[str] = None, progress=None,
              no_worker_timeout: float = NO_WORKER_TIMEOUT) -> Callable:
@@ -181,12 +192,13 @@ def dask_map(on_result: Callable[[object, object], None], workers: Optional[int]
         try:
             [fn] = client.scatter([function], broadcast=True)
             futures = {client.submit(_apply, fn, x, pure=False): i for i, x in enumerate(items)}
-            out = [None] * len(items)
+            out, done = [None] * len(items), 0
             for fut in wrap(_finished(client, futures, no_worker_timeout),
                             total=len(futures), desc="map"):
                 i = futures[fut]
-                out[i] = fut.result()
+                out[i] = _result(fut, done, len(futures))
                 on_result(items[i], out[i])
+                done += 1
             return out
         finally:
             client.close()

@@ -8,9 +8,10 @@ machine-readable twin docs/validation.json must be there with the same quantitie
 The page's digits are the comparison, not the unrounded numbers, and a row that differs
 in its digits must agree in each of its numbers to 0.1 % (the gap column's to 0.15
 percentage points): the reference wing's RFA ends at IPOPT's iteration limit
-(rfa/optimize.py), so its results follow the machine's round-off, by up to 5e-4
-(root-locus flutter at K = 1000: 200.3 m/s and 200.2 m/s on two machines; Fig. 5's
-second minimum 135.6 and 135.7 m/s), in the fourth digit the page prints.
+(rfa/optimize.py), so its results follow the machine's round-off, by up to 5e-4 (on
+the Table 1 + 2 planform of docs/structure.md, root-locus flutter at K = 1000 200.3 and
+200.2 m/s on two machines; Fig. 5's second minimum 135.6 and 135.7 m/s), in the fourth
+digit the page prints.
 Regression test: the committed numbers are our own; the published ones they are set
 beside are in the same file. If it fails after a deliberate change, regenerate with
 ``python scripts/make_validation.py``."""

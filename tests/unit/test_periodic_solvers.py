@@ -208,3 +208,14 @@ def test_a_margin_beside_a_vanished_excursion_is_that_excursion_vanishing():
     far = mon(3, (0, 0.5 * dur[0], 1), dur[3] / T)
     _stop(watch, ExactOptions(), None, None)(SimpleNamespace(monitor=far, u=None, p=None))
     assert watch.change[0] == "split"
+
+
+def test_solve_at_a_parameter_without_closed_form_flows_is_no_orbit(point):
+    """A seed whose parameter has no well-conditioned closed-form region flows (here an
+    infinite one; on the reference wing a seed whose balance went to a speed near zero,
+    where the lag states' roots coalesce) gives no orbit, not an exception: the
+    exact-branch seeding goes on to its next seed."""
+    _, _, _, _, _, problem, orbit = point
+    with np.errstate(invalid="ignore", divide="ignore"):
+        assert not problem.regions(np.inf).ok
+        assert problem.solve(orbit.x0, orbit.durations, np.inf) is None

@@ -1,5 +1,5 @@
 """The reference wing (cases/bae2004_wing_freeplay.yaml: the study's plate wing, planform
-fitted to its Tables 1 and 2) through the whole linear chain: doublet-lattice GAFs at M 0.7,
+fitted to every linear figure of the study on the case's aerodynamics) through the whole linear chain: doublet-lattice GAFs at M 0.7,
 minimum-state RFA, state-space root locus, p-k on the table, and the flutter determinant
 with the doublet-lattice AIC evaluated at the exact reduced frequency (independent of
 both the table interpolation and the RFA).
@@ -11,9 +11,10 @@ mode, flutter.validity: no speed where the model is unstable and the table is no
 the 8-lag free fit of the same table has such a window), the agreement of methods (root locus and p-k within 1 % in speed and
 frequency; state space and tabulated Q give the same flutter within 1 %) and the
 published flutter point (the study's Table 2,
-196.9 m/s and 79.6 Hz at K = 1000 N m/rad, within 5 %: the planform was fitted to
-Table 1 and Table 2 together by scripts/fit_reference_wing.py with p-k on the tabulated
-GAF, so this checks the root locus of the RFA state space, which the fit did not use)."""
+196.9 m/s and 79.6 Hz at K = 1000 N m/rad, within 3 % and 2 %: the planform was fitted
+to it with the study's other linear figures by scripts/fit_reference_wing.py with p-k
+on the tabulated GAF, so this checks the root locus of the RFA state space, which the
+fit did not use)."""
 
 import numpy as np
 import pytest
@@ -64,34 +65,41 @@ def test_root_locus_and_pk_agree_on_the_wing(flutter_1000):
 
 def test_table2_flutter_speed_and_frequency(flutter_1000):
     """Published data: Bae, Inman & Lee (2004) Table 2, root locus (FM):
-    196.9 m/s, 79.6 Hz at K_theta = 1000 N m/rad, M 0.7, rho 1.23; tolerance 5 %. The
-    flutter mode is the first torsion-second bending type (not the ~30 Hz
-    bending-torsion one)."""
+    196.9 m/s, 79.6 Hz at K_theta = 1000 N m/rad, M 0.7, rho 1.23; tolerances 3 % in
+    speed and 2 % in frequency (the root locus of the model). The flutter mode is the
+    first torsion-second bending type (not the ~30 Hz bending-torsion one)."""
     f = flutter_1000.flutter
-    assert f.speed == pytest.approx(196.9, rel=0.05)
-    assert f.frequency_hz == pytest.approx(79.6, rel=0.05)
+    assert f.speed == pytest.approx(196.9, rel=0.03)
+    assert f.frequency_hz == pytest.approx(79.6, rel=0.02)
 
 
 def test_state_space_matches_exact_doublet_lattice_flutter(wing, flutter_1000):
     """The flutter determinant det(-w^2 GM + i w GC + GK - q Q_DLM(ik)) = 0 solved with
-    the doublet-lattice AIC computed at the exact k (no table, no RFA) gives the root
-    locus's flutter within 1 % in speed and frequency."""
-    from lco_continuation.aero import aic_table, grid_for_case
+    the doublet-lattice AIC computed at the exact k (no table, no RFA; with the case's
+    aero.richardson, the GAF of its grid and of the nested one extrapolated at that k)
+    gives the root locus's flutter within 1 % in speed and frequency."""
+    from lco_continuation.aero import aic_table, grid_for_case, refined_grid_for_case
     from lco_continuation.aero.gaf import gaf, motion_from_structure
+    from lco_continuation.aero.richardson import extrapolated
     from lco_continuation.structure import build_structure
     case, out, res, m = wing
-    a = case.aero
-    grid = grid_for_case(case)
-    motion = motion_from_structure(build_structure(case.structure), grid,
-                                   np.load(out / "structure.npz")["modes"])
+    a, rich = case.aero, case.aero.richardson
+    grids = [grid_for_case(case)] + ([] if rich is None else [refined_grid_for_case(case, rich.refinement)])
+    structure, modes = build_structure(case.structure), np.load(out / "structure.npz")["modes"]
+    motions = [motion_from_structure(structure, g, modes) for g in grids]
     cache = {}
+
+    def gaf_on(grid, motion, k):
+        tab = aic_table(grid.corners, case.flight.mach, np.array([0.0, k]), m.b_ref,
+                        method=a.method, integration=a.integration,
+                        symmetry=a.symmetry, near_field_strips=a.near_field_strips)
+        return gaf(tab, motion, grid.areas).Q[1:]
 
     def Q(k):
         if k not in cache:
-            tab = aic_table(grid.corners, case.flight.mach, np.array([0.0, k]), m.b_ref,
-                            method=a.method, integration=a.integration,
-                            symmetry=a.symmetry, near_field_strips=a.near_field_strips)
-            cache[k] = gaf(tab, motion, grid.areas).Q[1]
+            tables = [gaf_on(g, mo, k) for g, mo in zip(grids, motions)]
+            cache[k] = (tables[0] if rich is None else
+                        extrapolated(tables[0], tables[1], rich.refinement, rich.order))[0]
         return cache[k]
     GK = m.generalized_stiffness(1000.0)
 
@@ -126,7 +134,7 @@ def test_the_model_is_valid_at_every_speed_of_every_wing_case(wing, name):
     lowest speed) is stable or has no root to compare (flutter.validity); the three
     cases share the linear model (their linear chain reads the same keys), so the
     reference wing's model.npz is theirs. The table covers every physical mode at every
-    speed: mode 7 (259 Hz) is compared from 10 m/s."""
+    speed: mode 7 (255 Hz) is compared from 10 m/s."""
     from pathlib import Path
     from lco_continuation.cases import load_case
     case, out, res, model = wing
@@ -142,8 +150,8 @@ def test_the_model_is_valid_at_every_speed_of_every_wing_case(wing, name):
 def test_the_check_finds_the_window_of_a_free_fit(wing):
     """The same check on the 8-lag fit without the dissipative constraint (rfa section
     n_lags: 8, dissipative: false) of the same table finds the low-speed window where
-    the model is unstable and the table is not (modes 5 and 7, 183 and 259 Hz, at
-    k = 6-35): the check can fail on this wing."""
+    the model is unstable and the table is not (mode 7, 255 Hz, at 10-23.6 m/s, k up to
+    37.7): the check can fail on this wing."""
     from lco_continuation.rfa import RFAOptions, fit_rfa
     case, out, res, model = wing
     keep = model.k <= 1.4 + 1e-12

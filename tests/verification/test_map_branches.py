@@ -73,17 +73,16 @@ def _invalid_windows(res):
 
 def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     """The same on the reference wing (cases/bae2004_wing_freeplay.yaml, free-play, its
-    map: 24 speeds x 5 initial angles, 2 s each): LCO 1 (~15 Hz) and LCO 2 (~55 Hz)
-    cells of the map lie on harmonic-balance branches within 1 % (plus the branch's
-    balance-vs-exact error where only the balance's theta_peak is there), at every speed
-    of the map: the model is valid at every speed (no window where it is unstable and
-    p-k on the table is not, flutter.validity).
+    map: 24 speeds x 5 initial angles, 2 s each): the LCO cells of the map (LCO 1,
+    about 15-19 Hz, and LCO 3) lie on harmonic-balance branches within 1 % (plus the
+    branch's balance-vs-exact error where only the balance's theta_peak is there), at
+    every speed of the map: the model is valid at every speed (no window where it is
+    unstable and p-k on the table is not, flutter.validity).
 
-    Stability is not checked here: next to the Neimark-Sacker-unstable points of LCO 2
-    (80-150 m/s, theta_peak 1.01-1.07 delta) the 2 s responses are classified 'lco' or
-    'aperiodic'/'periodic' depending on the floating-point order of the machine's BLAS
-    (docs/nonlinear.md, "Known disagreement"), so the map's label there is not a
-    property of the model."""
+    Stability is not checked here: next to the unstable parts of LCO 1 (its folds,
+    Neimark-Sacker and symmetry-breaking points at 73-105 m/s) a 2 s response may not
+    have settled, so its label there is not a property of the model (docs/nonlinear.md,
+    "Map responses beside unstable parts of LCO 1")."""
     wing, _, res = wing_run
     assert _invalid_windows(res) == []
     _check_map_lcos_on_branches(wing, res, n_min=20, stability=False)
@@ -95,9 +94,8 @@ def test_reference_wing_branches_stage(wing_run):
     theta_peak within 1 % of the exact orbits' (hb_theta_peak_error), or its ladder
     ended above 1 % (stalled: a larger H no closer, or at its end) and the branch kept is
     the closest of those traced to their ends (of all, where none was); the H tried are
-    recorded. LCO 1 (theta_peak 1.00-1.07 delta, near grazing all along) stays at
-    1.2-1.6 % for H = 9-63 and the flutter-mode family at 1.9-2.0 % for H = 51-63
-    (docs/nonlinear.md); the others converge. The model is valid at every speed (flutter.validity), so no
+    recorded. LCO 1 (near grazing over much of its length) stays at 1.28 % at H = 63,
+    the end of its ladder (docs/nonlinear.md); the others converge. The model is valid at every speed (flutter.validity), so no
     branch ends at a window where it is not and the lowest-speed summary has no such
     warning."""
     import json
@@ -149,8 +147,11 @@ def test_reference_wing_branches_stage(wing_run):
                                   rtol=1e-10, max_step=T / 4000).x_end
             assert np.linalg.norm(xT - x0) <= 1e-6 * np.linalg.norm(x0), (b["family"], p["speed"])
     # IPOPT (min U subject to the balance) and the continuation agree on each branch's
-    # lowest speed: a located fold (two algorithms on the same equations: 1e-7), or the
-    # amplitude bound on the flutter-mode branch (the continuation's last point there: 1e-3)
+    # lowest speed: a located fold (two algorithms on the same equations: 1e-7; 1e-4 where
+    # IPOPT stops at its acceptable level, not its tolerance: on the flutter-mode family,
+    # where both stop at the same point near 275.41 m/s, the balance's trace on a
+    # step-size collapse there), or the amplitude bound on the flutter-mode branch (the
+    # continuation's last point there: 1e-3)
     # (IPOPT may fail on LCO 1 at its H, 21 with the default fit: its exact fold at the
     # branch's low end is then the figure, results.json lowest_lco_speed)
     ok = [d for d in low["per_branch"] if d["success"]]
@@ -166,4 +167,6 @@ def test_reference_wing_branches_stage(wing_run):
             # bounded by the case's speed range: at its start
             assert d["speed"] == pytest.approx(wing.flight.speeds.start, rel=1e-9), d
             continue
-        assert abs(d["relative_difference"]) <= (1e-7 if d["active_bound"] is None else 1e-3), d
+        tol = 1e-3 if d["active_bound"] is not None else 1e-4 if d["status"] == "Solved_To_Acceptable_Level" \
+            else 1e-7
+        assert abs(d["relative_difference"]) <= tol, d

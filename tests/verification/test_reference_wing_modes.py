@@ -6,11 +6,11 @@ Fig. 4 (Bae, Inman & Lee 2004; docs/references.md).
   (structure.character): first bending, first torsion, torsion-flapping (the
   flap-dominated mode of the lowest four is the third), second bending.
 - Fig. 4: the flap-dominated mode moves from the first to the second mode near
-  K_theta = 20 and to the third near 300 N m/rad. The study gives these from a figure
-  ("near"), so they are checked within a factor of 2 (10-40 and 150-600 N m/rad);
-  ours are reported in docs/structure.md.
-The planform was fitted to the four frequencies (scripts/fit_reference_wing.py), so the
-first check verifies the stored case; the characters and Fig. 4 are not fitted."""
+  K_theta = 20 and to the third near 300 N m/rad, within 15 % (the fit's tolerance for
+  a value read from a figure); ours are reported in docs/structure.md.
+The planform was fitted to the four frequencies and the two switches with the study's
+other linear figures (scripts/fit_reference_wing.py --targets all), so the checks verify
+the stored case; the characters are not fitted."""
 from pathlib import Path
 
 import numpy as np
@@ -43,5 +43,5 @@ def test_fig4_flap_mode_switches(wing):
     assert sweep.flap_index[0] == 0                     # rigid flap rotation is lowest at K -> 0
     first = switches[sweep.switch_from == 0]
     second = switches[sweep.switch_from == 1]
-    assert first.size == 1 and 10.0 < first[0] < 40.0, switches
-    assert second.size == 1 and 150.0 < second[0] < 600.0, switches
+    assert first.size == 1 and abs(first[0] / 20.0 - 1) < 0.15, switches
+    assert second.size == 1 and abs(second[0] / 300.0 - 1) < 0.15, switches
