@@ -105,6 +105,24 @@ def _on_branch(model, hinge, branch, bounds, amplitude_max) -> dict:
     return d
 
 
+def _per_branch(model, hinge, branches, speeds, invalid_speeds, amplitude_max, executor) -> list:
+    """Per branch, :func:`_on_branch` (harmonic balance) or :func:`_on_exact_branch`: a
+    dict, or with ``executor`` a future of one for the harmonic-balance branches
+    (submitted in order of decreasing harmonics, the costliest first)."""
+    out = [None] * len(branches)
+    order = sorted(range(len(branches)), key=lambda i: -(branches[i].harmonics or 0))
+    for i in order:
+        b = branches[i]
+        bounds = _valid_bounds(b, speeds, invalid_speeds)
+        if b.method != "harmonic_balance":
+            out[i] = _on_exact_branch(b, bounds)
+        elif executor is None:
+            out[i] = _on_branch(model, hinge, b, bounds, amplitude_max)
+        else:
+            out[i] = executor.submit(_on_branch, model, hinge, b, bounds, amplitude_max)
+    return out
+
+
 def _on_exact_branch(branch, bounds) -> dict:
     """A branch of exact orbits (``branches.method: exact``): its lowest point, a fold
     where it is the branch's located fold, else bounded by the speeds (or a window's
@@ -149,17 +167,19 @@ def _window_warning(branches, invalid_speeds) -> Optional[str]:
 
 
 def lowest_lco_speed(model, hinge, branches: Sequence, df, speeds, amplitude_max: float = 20.0,
-                     crossings=None, invalid_speeds=()) -> LowestSpeed:
+                     crossings=None, invalid_speeds=(), executor=None) -> LowestSpeed:
     """The lowest LCO speed of ``model`` with ``hinge`` from its traced ``branches``
     (:class:`~lco_continuation.hb.tracing.LCOBranch`, those in speed are used; IPOPT
     on the harmonic-balance ones, the lowest point of the exact ones), the
     describing-function families ``df``, over ``speeds`` (m/s), up to ``amplitude_max``
     theta_peak / delta; ``crossings`` a (memoised) flutter_crossings; ``invalid_speeds``
-    the windows (m/s) where the model is not valid."""
+    the windows (m/s) where the model is not valid. ``executor`` (a
+    ``concurrent.futures`` executor, or None: here) runs the branches' IPOPT problems,
+    the one of most harmonics first, while Tang's rule is computed here."""
     in_speed = [b for b in branches if b.parameter == SPEED]
-    per = tuple(_on_branch(model, hinge, b, _valid_bounds(b, speeds, invalid_speeds), amplitude_max)
-                if b.method == "harmonic_balance" else _on_exact_branch(b, _valid_bounds(b, speeds, invalid_speeds))
-                for b in in_speed)
+    per = _per_branch(model, hinge, in_speed, speeds, invalid_speeds, amplitude_max, executor)
+    tang = _tang(model, hinge, speeds, amplitude_max, crossings)
+    per = tuple(d if isinstance(d, dict) else d.result() for d in per)
     ok = [d for d in per if d["success"]]
     best = min(ok, key=lambda d: d["speed"]) if ok else None
     folds = [(float(sp["speed"]), b.id) for b in in_speed for sp in b.special_points if sp["type"] == "fold"]
@@ -168,7 +188,7 @@ def lowest_lco_speed(model, hinge, branches: Sequence, df, speeds, amplitude_max
         optimisation=best, per_branch=per,
         continuation_fold=min(folds) if folds else None,
         continuation_lowest_point=lowest_point,
-        tang_rule=_tang(model, hinge, speeds, amplitude_max, crossings),
+        tang_rule=tang,
         describing_function_lowest=min((float(f.speed.min()) for f in df.families), default=None),
         note=_ipopt_note(per, best, lowest_point),
         invalid_window_warning=_window_warning(in_speed, invalid_speeds))

@@ -10,6 +10,7 @@ the plots ``branches_amplitude.png`` and ``branches_frequency.png``.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import time
@@ -19,6 +20,7 @@ import numpy as np
 
 from ..flutter import cached_crossings
 from ..hb import DEFAULT_HARMONICS
+from ..hb.families import PARALLEL_MIN_STATES
 from .processes import process_pool
 
 
@@ -74,21 +76,24 @@ def _workers(ctx) -> int:
     return int(ctx.workers or os.cpu_count() or 1)
 
 
-def _trace(ctx, model, hinge, speeds, df, opts):
+def _pool(ctx, tasks: int):
+    """A process pool of one process per core (``--workers``) for ``tasks`` independent
+    tasks, or a null context (None) where one process does."""
+    workers = min(_workers(ctx), tasks)
+    return process_pool(workers) if workers > 1 else contextlib.nullcontext(None)
+
+
+def _trace(ctx, model, hinge, speeds, df, opts, pool=None):
     """The harmonic-balance branches in speed and, where ``branches.parameter`` is a
-    hinge parameter, continued from them in that parameter: (speed branches, branches)."""
+    hinge parameter, continued from them in that parameter: (speed branches, branches);
+    the families traced on ``pool`` (an executor) where given."""
     from ..hb.tracing import trace_in_parameter
     from ..hb.families import trace_branches
     cfg = ctx.case.branches
     def log(text):
         ctx.log(f"[branches] {text}")
     ctx.note(f"harmonic balance: {len(df.families)} describing-function families to trace")
-    workers = min(_workers(ctx), len(df.families))
-    if workers > 1:
-        with process_pool(workers) as pool:           # its processes start at the first family sent
-            in_speed, _ = trace_branches(model, hinge, speeds, opts, df=df, log=log, executor=pool)
-    else:
-        in_speed, _ = trace_branches(model, hinge, speeds, opts, df=df, log=log)
+    in_speed, _ = trace_branches(model, hinge, speeds, opts, df=df, log=log, executor=pool)
     if cfg.parameter == "speed":
         return in_speed, in_speed
     U = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
@@ -132,22 +137,24 @@ def run(ctx) -> list:
     opts = TraceOptions(harmonics=H, amplitude_max=cfg.amplitude_max, max_points=cfg.max_points,
                         floquet=cfg.floquet, invalid_speeds=artefact)
     speed_branches, lcos = [], []
-    if cfg.method in ("harmonic_balance", "both"):
-        speed_branches, lcos = _trace(ctx, model, hinge, speeds, df, opts)
-        if cfg.parameter != "speed":
-            summary["speed"] = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
-    elif cfg.method == "exact":
-        lcos = _trace_exact(ctx, model, hinge, speeds, df, opts)
+    with _pool(ctx, len(df.families)) as pool:        # its processes start at the first task sent
+        if cfg.method in ("harmonic_balance", "both"):
+            speed_branches, lcos = _trace(ctx, model, hinge, speeds, df, opts, pool)
+            if cfg.parameter != "speed":
+                summary["speed"] = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
+        elif cfg.method == "exact":
+            lcos = _trace_exact(ctx, model, hinge, speeds, df, opts)
+        t_hb = time.perf_counter() - t0 - t_df
+        t1 = time.perf_counter()
+        ctx.note("lowest LCO speed (IPOPT per branch, Tang's rule)")
+        found = lowest_lco_speed(model, hinge, lcos if cfg.method == "exact" else speed_branches, df, speeds,
+                                 cfg.amplitude_max, crossings, artefact,
+                                 executor=pool if model.n_states >= PARALLEL_MIN_STATES else None)
     sections = [b.section(i + 1) for i, b in enumerate(lcos)]
-    t_hb = time.perf_counter() - t0 - t_df
     Hs = sorted({int(b.harmonics) for b in lcos if b.harmonics})
     summary["harmonics"] = (Hs[0] if len(Hs) == 1 else Hs) if Hs else H
     if cfg.method in ("describing_function", "both") and cfg.parameter == "speed":
         sections += _df_sections(df, len(sections) + 1)
-    t1 = time.perf_counter()
-    ctx.note("lowest LCO speed (IPOPT per branch, Tang's rule)")
-    found = lowest_lco_speed(model, hinge, lcos if cfg.method == "exact" else speed_branches, df, speeds,
-                             cfg.amplitude_max, crossings, artefact)
     lowest = found.section()
     if found.message():
         ctx.log(f"[branches] {found.message()}")

@@ -367,13 +367,20 @@ def test_a_branch_ends_at_a_speed_window_where_the_model_is_not_valid(traced):
 
 
 def test_lowest_speed_combines_the_three_estimates(traced):
-    """hb.lowest_speed on the section's branches: the best IPOPT result is the lowest
+    """hb.lowest_speed on the section's branches (the same with the branches' IPOPT
+    problems on a pool of processes): the best IPOPT result is the lowest
     located fold (two algorithms on the same equations, 1e-8), Tang's rule lies below it
     within 3 % (as above), no window warning without invalid speeds, and one in
     ``section()`` and the branches' ``ends`` when a branch ends at such a window."""
+    from concurrent.futures import ProcessPoolExecutor
     from lco_continuation.hb.lowest_speed import lowest_lco_speed
     model, _, hinge, brs, df = traced
     found = lowest_lco_speed(model, hinge, brs, df, SPEEDS)
+    # the branches' IPOPT problems on an executor's processes (as the branches stage runs
+    # them on the reference wing): the same results
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        pooled = lowest_lco_speed(model, hinge, brs, df, SPEEDS, executor=pool)
+    assert pooled.section() == found.section()
     assert found.optimisation["success"] and found.continuation_fold is not None
     assert found.optimisation["speed"] == pytest.approx(found.continuation_fold[0], rel=1e-8)
     assert 0 < (found.optimisation["speed"] - found.tang_rule[0]) / found.optimisation["speed"] < 0.03
