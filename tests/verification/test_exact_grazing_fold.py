@@ -3,19 +3,20 @@ gap edge and the switching sequence with the new excursion has no orbit beyond t
 grazing point, the branch turns back there and goes on with the new sequence on the near
 side (periodic/branch._split_start).
 
-The model: the reference wing refitted to every linear target on `aero.richardson`
-(docs/structure.md, "Refit on the extrapolated aerodynamics"), K_theta = 3000 N m/rad,
-free-play 0.125 deg. Its flutter-mode family (about 30 Hz) meets such a grazing point near
-275.95 m/s. Checked: the family's exact branch, traced alone from its describing-function
-seeds (`branches.method: exact`), is one branch over 275.3-293 m/s, every point a
+The model: the reference wing (cases/bae2004_wing_freeplay.yaml: its planform refitted to
+every linear target on `aero.richardson`, docs/structure.md), K_theta = 3000 N m/rad,
+free-play 0.125 deg; model.npz from the modes, aero and rfa stages, built here (not the
+session's shared fixture, so that this test runs beside the other reference-wing tests on
+pytest-xdist). Its flutter-mode family (about 30 Hz) meets such a grazing
+point near 275.95 m/s. Checked: the family's exact branch, traced alone from its
+describing-function seeds (`branches.method: exact`), is one branch over 275.3-293 m/s, every point a
 certified orbit, with the grazing point located on it."""
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
-from lco_continuation.cases import parse_case
+from lco_continuation.cases import load_case
 from lco_continuation.hb.exact_tracing import trace_exact_branches
 from lco_continuation.hb.tracing import TraceOptions
 from lco_continuation.model import AeroelasticModel
@@ -25,17 +26,11 @@ from lco_continuation.pipeline import run_case
 #: the slow tier: the wing's modes, aero (two grids), rfa and the exact branch (about 90 s)
 pytestmark = pytest.mark.slow
 
-ROOT = Path(__file__).resolve().parents[2]
-PLANFORM = {"root_chord": 0.7047, "tip_chord": 0.2293, "semi_span": 0.6415, "le_sweep_deg": 24.838}
-CONTROL_SURFACE = {"span_start": 0.0326, "span_end": 0.6148, "chord_fraction": 0.1754, "actuator_span": 0.1270}
+CASE = Path(__file__).resolve().parents[2] / "cases" / "bae2004_wing_freeplay.yaml"
 
 
 def test_exact_branch_turns_back_at_a_grazing_point(tmp_path):
-    d = yaml.safe_load((ROOT / "cases" / "bae2004_wing_freeplay.yaml").read_text())
-    d["structure"]["planform"].update(PLANFORM)
-    d["structure"]["control_surface"].update(CONTROL_SURFACE)
-    d.setdefault("aero", {})["richardson"] = {"refinement": 2, "order": 1.0}
-    case = parse_case(d)
+    case = load_case(CASE)
     run_case(case, tmp_path, only=["rfa"], quiet=True, log=lambda m: None)
     model = AeroelasticModel.from_npz(tmp_path / "model.npz")
     hinge = case.hinge_law()
