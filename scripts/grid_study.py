@@ -197,6 +197,18 @@ def run_grid(base, name, runs: Path, log=print) -> dict:
     return row
 
 
+def _grid_run(base, name: str, runs: Path):
+    """A grid's finished run (:func:`run_grid`): its case, model, FE structure and the
+    modes of its structure.npz."""
+    from lco_continuation.model import AeroelasticModel
+    from lco_continuation.structure import build_structure
+    case = _grid_case(base, *GRIDS[name])
+    folder = runs / case.name
+    with np.load(folder / "structure.npz") as z:
+        modes = z["modes"]
+    return case, AeroelasticModel.from_npz(folder / "model.npz"), build_structure(case.structure), modes
+
+
 def diagnostics(base, runs: Path, log=print) -> list:
     """p-k at K = 1000 and 3000 on the tabulated GAF of the :data:`DIAGNOSTICS` grids:
     the modes and structural matrices of grid r1's run (run first), the AIC table and
@@ -207,15 +219,8 @@ def diagnostics(base, runs: Path, log=print) -> list:
     from lco_continuation.aero.gaf import gaf, motion_from_structure
     from lco_continuation.flutter import pk_flutter
     from lco_continuation.geometry import WingGeometry
-    from lco_continuation.model import AeroelasticModel
     from lco_continuation.stages.aero_wing import reference_semichord
-    from lco_continuation.structure import build_structure
-    case = _grid_case(base, *GRIDS["r1"])
-    folder = runs / case.name
-    model = AeroelasticModel.from_npz(folder / "model.npz")
-    with np.load(folder / "structure.npz") as z:
-        modes = z["modes"]
-    structure = build_structure(case.structure)
+    case, model, structure, modes = _grid_run(base, "r1", runs)
     geometry = WingGeometry.from_spec(case.structure)
     b_ref = reference_semichord(case)
     speeds = case.flight.speeds.values()
@@ -297,15 +302,8 @@ def nested_family(base, runs: Path, log=print) -> list:
     from lco_continuation.aero import aic_table, refined_grid_for_case
     from lco_continuation.aero.gaf import gaf, motion_from_structure
     from lco_continuation.flutter import pk_flutter
-    from lco_continuation.model import AeroelasticModel
     from lco_continuation.stages.aero_wing import reference_semichord
-    from lco_continuation.structure import build_structure
-    case = _grid_case(base, *GRIDS["case"])
-    folder = runs / case.name
-    model = AeroelasticModel.from_npz(folder / "model.npz")
-    with np.load(folder / "structure.npz") as z:
-        modes = z["modes"]
-    structure = build_structure(case.structure)
+    case, model, structure, modes = _grid_run(base, "case", runs)
     k = np.asarray(case.aero.reduced_frequencies, float)
     speeds, tol = case.flight.speeds.values(), case.flutter.speed_tolerance
     rows = []

@@ -106,7 +106,7 @@ def _newton_iterations(problem, z, opts, bordered):
         if not np.all(np.isfinite(dz)):          # a singular system solved to inf or NaN
             return _Corrected(z, F, J, it, False, resnorm)
         z = z + dz
-        small = np.max(np.abs(dz)) <= opts.step_tol * (1.0 + np.max(np.abs(z)))
+        small = _at_round_off(dz, z, J if bordered is None else A, bordered is None, opts)
     try:
         F, J = problem.evaluate(z[:n], z[n])
     except (ArithmeticError, ValueError, np.linalg.LinAlgError):
@@ -115,6 +115,22 @@ def _newton_iterations(problem, z, opts, bordered):
     resnorm = float(np.max(np.abs(F))) if F.size else 0.0
     ok = bool(np.all(np.isfinite(J))) and resnorm <= opts.newton_tol
     return _Corrected(z, F, J, opts.newton_max_iter, ok, resnorm)
+
+
+def _at_round_off(dz, z, A, square_part: bool, opts) -> bool:
+    """Whether a Newton step ``dz`` has shrunk to what the arithmetic allows: below
+    ``step_tol`` (1 + |z|), or below the round-off uncertainty of the step's linear
+    solve, 10 eps cond(A) (1 + |z|) (max norms; A the corrector's matrix, its square part
+    without the parameter column when ``square_part``). Near a residual's round-off
+    floor Newton's steps wander at that size without ever reaching a fixed ``step_tol``;
+    cond is computed only for steps within 1e3 step_tol of it."""
+    step, scale = float(np.max(np.abs(dz))), 1.0 + float(np.max(np.abs(z)))
+    if step <= opts.step_tol * scale:
+        return True
+    if step > 1e3 * opts.step_tol * scale:
+        return False
+    cond = np.linalg.cond(A[:, :A.shape[0]] if square_part else A)
+    return bool(np.isfinite(cond) and cond <= 1e10 and step <= 10.0 * np.finfo(float).eps * cond * scale)
 
 
 def _stalled_tolerance(J, z, bordered, opts) -> float:

@@ -202,9 +202,10 @@ def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
     bilinear a = 0.1 (the same model.npz; the hinge law differs): the 1.2 kHz hinge
     mode is about the 40th harmonic of this LCO, so H = 27 leaves the balance more than
     1 % off the exact orbits and the convergence ladder goes on past it (docs/nonlinear.md:
-    the case's run ends at H = 63, 0.42 % off, for a = 0 and at H = 51 for a = 0.1): the
-    branch kept is within 1 % or the closest and closer than H = 27, and its reported
-    values are the exact orbits' (at 97 % of its points or more)."""
+    the case's run keeps H = 51, 0.88 % off, for a = 0 and H = 63, 4.6 % off over a branch
+    to the amplitude limit, for a = 0.1): the branch kept is within 1 % or the closest
+    and closer than H = 27, and its reported values are the exact orbits' (at 97 % of its
+    points or more)."""
     from lco_continuation.hb.tracing import hb_error
     _, _, b = _flutter_mode_branch(wing, case_name)
     assert b.has_exact_orbit.mean() >= 0.97
@@ -216,11 +217,6 @@ def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
     assert hb_error(b) <= 0.01 or (hb_error(b) == min(traced) and hb_error(b) < tried[27])
 
 
-@pytest.mark.xfail(strict=True, reason="the balance does not reach the amplitude bound: for a = 0 its H = 63 "
-                   "trace ends on a step-size collapse at 275.41 m/s (theta_peak 5.7 delta; the H = 51 trace "
-                   "reaches 20.2 delta at 275.29 m/s), for a = 0.1 both ends at the point limit (275.33 and "
-                   "278.67 m/s, theta_peak 9.2 delta) among the folds and grazing points of 275.4-276.1 m/s "
-                   "(docs/nonlinear.md)")
 @pytest.mark.parametrize("case_name", ["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
 def test_flutter_mode_branch_reaches_the_flutter_limit(wing, case_name):
     """The flutter limit on the flutter-mode family: theta_peak grows towards the

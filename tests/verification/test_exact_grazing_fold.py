@@ -6,7 +6,7 @@ side (periodic/branch._split_start).
 The model: the reference wing (cases/bae2004_wing_freeplay.yaml: its planform refitted to
 every linear target on `aero.richardson`, docs/structure.md), K_theta = 3000 N m/rad,
 free-play 0.125 deg; model.npz from the modes, aero and rfa stages, built here (not the
-session's shared fixture, so that this test runs beside the other reference-wing tests on
+fixture shared by the other reference-wing tests, so that this test runs beside them on
 pytest-xdist). Its flutter-mode family (about 30 Hz) meets such a grazing
 point near 275.95 m/s. Checked: the family's exact branch, traced alone from its
 describing-function seeds (`branches.method: exact`), is one branch over 275.3-293 m/s, every point a
