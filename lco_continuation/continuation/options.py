@@ -19,7 +19,11 @@ class ContinuationOptions:
     - ``newton_tol`` on the residual's infinity norm, ``step_tol`` on the Newton update
       (relative), ``newton_max_iter`` iterations at most per corrector; from the fourth
       iteration on, a residual above ``newton_contraction`` times the previous one ends
-      the corrector (the step is then retried shorter).
+      the corrector (the step is then retried shorter). With ``solve_round_off`` a
+      step below the round-off uncertainty of its linear solve, 10 eps cond (1 + |z|),
+      also counts as stalled, the point then accepted within 100 ``newton_tol`` (for a
+      residual whose round-off floor lies above ``newton_tol`` and whose matrix's
+      condition number measures the noise of the solve: a well-scaled system).
     - ``max_angle`` (rad): a step whose tangent turns by more is rejected and retried
       shorter (keeps the predictor from jumping to another branch); so is a step whose
       corrector moves the point farther than ``max_correction`` times the step from the
@@ -47,6 +51,7 @@ class ContinuationOptions:
     step_tol: float = 1e-10
     newton_max_iter: int = 12
     newton_contraction: float = 1e3
+    solve_round_off: bool = False
     newton_target: int = 3
     max_angle: float = 0.35
     max_correction: float = 1.0

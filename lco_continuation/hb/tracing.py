@@ -313,7 +313,7 @@ class _Tracer:
         return ContinuationOptions(ds=o.ds, ds_min=o.ds_min, ds_max=o.ds_max, max_points=o.max_points,
                                    p_min=pmin, p_max=pmax, newton_tol=1e-9, step_tol=1e-11,
                                    newton_max_iter=10, newton_target=5, max_angle=0.3,
-                                   event_tol=o.event_tol)
+                                   event_tol=o.event_tol, solve_round_off=True)
 
     def trace(self, hb, u0, p0, start_constraint=None):
         return continuation_both_ways(hb.continuation_problem(), u0, p0, self.options(hb),

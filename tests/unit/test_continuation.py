@@ -1,4 +1,5 @@
 """Generic pseudo-arclength continuation on analytic problems whose answer is known."""
+from dataclasses import replace
 import numpy as np
 import pytest
 
@@ -261,7 +262,9 @@ def test_newton_steps_wandering_at_the_round_off_of_the_solve_are_accepted():
     round-off uncertainty of the linear solve (eps cond (1 + |z|)), never reaching a fixed
     step_tol, as the wing's harmonic balance at H = 63 does next to a grazing point
     (cond 2e5, residual 2-9e-9 against 1e-9, steps 1e-10 to 9e-10): the corrector
-    accepts the point and the branch is traced whole. The model: S (u1 - p^3) = 0,
+    accepts the point with ``solve_round_off`` (the balance's setting) and the branch is
+    traced whole; without it the steps shrink and the branch stops short (below p = 1, at
+    its point limit). The model: S (u1 - p^3) = 0,
     1e-5 S (u2 - p) + a sin(1e13 u2) = 0 (S = 1e6, a = 2e-9: the sine is the noise, left
     out of the Jacobian as round-off is); the points lie on the curve to the noise's
     size."""
@@ -274,7 +277,9 @@ def test_newton_steps_wandering_at_the_round_off_of_the_solve_are_accepted():
         return np.array([[S, 0.0, -3 * S * p ** 2], [0.0, 1e-5 * S, -1e-5 * S]])
     prob = ContinuationProblem(residual, jacobian, 2, "p")
     opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=0.5, p_max=1.5, newton_tol=1e-9, step_tol=1e-11,
-                               newton_max_iter=10, max_points=2000)
+                               newton_max_iter=10, max_points=2000, solve_round_off=True)
+    plain = continuation(prob, [0.7 ** 3, 0.7], 0.7, replace(opts, solve_round_off=False))
+    assert not plain.completed and plain.p.max() < 1.0, plain.status
     br = continuation(prob, [0.7 ** 3, 0.7], 0.7, opts)
     assert br.completed and "left the parameter range" in br.reason, br.reason
     assert br.p[-1] == pytest.approx(1.5, abs=1e-9)
