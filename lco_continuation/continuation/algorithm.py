@@ -126,8 +126,9 @@ def _newton_iterations(problem, z, opts, bordered):
 def _at_round_off(dz, z, A, square_part: bool, opts):
     """Whether a Newton step ``dz`` has shrunk to what the arithmetic allows: "step"
     below ``step_tol`` (1 + |z|), "solve" (with ``opts.solve_round_off``) below the
-    round-off uncertainty of the step's linear solve, 10 eps cond(A) (1 + |z|) (max norms; A the corrector's matrix, its
-    square part without the parameter column when ``square_part``), else "" (false).
+    round-off uncertainty of the step's linear solve, 10 eps cond(A) (1 + |z|) (max
+    norms; A the corrector's matrix, its square part without the parameter column when
+    ``square_part``), else "" (false).
     Near a residual's round-off floor Newton's steps wander at that size without ever
     reaching a fixed ``step_tol``; cond is computed only for steps within 1e3 step_tol
     of it."""

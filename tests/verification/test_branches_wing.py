@@ -202,7 +202,7 @@ def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
     bilinear a = 0.1 (the same model.npz; the hinge law differs): the 1.2 kHz hinge
     mode is about the 40th harmonic of this LCO, so H = 27 leaves the balance more than
     1 % off the exact orbits and the convergence ladder goes on past it (docs/nonlinear.md:
-    the case's run keeps H = 51, 0.88 % off, for a = 0 and H = 63, 4.6 % off over a branch
+    the case's run keeps H = 51, 0.87 % off, for a = 0 and H = 63, 4.6 % off over a branch
     to the amplitude limit, for a = 0.1, where the seeds at H = 27 are 1.8 % off: large
     orbits excite the hinge mode more): the branch kept is within 1 % or the closest of
     those traced, and its reported values are the exact orbits' (at 97 % of its points or
