@@ -355,7 +355,9 @@ def wing_lco(runs, quick):
                 used.add(x["family"])
                 at = at_speed(x, Uq)
                 if at:
-                    ours, _ = min(at, key=lambda fs: abs(fs[0] - fq))
+                    # the study's LCOs are the observed (stable) ones: a stable orbit there
+                    # if the branch has one, the nearest the study's frequency among them
+                    ours, _ = min([o for o in at if o[1]] or at, key=lambda fs: abs(fs[0] - fq))
                     where = f"at {Uq:g} m/s"
                     orbits = "; its orbits there: " + ", ".join(
                         f"{fz:.1f} Hz {'stable' if ok else 'unstable'}" for fz, ok in at)
