@@ -209,29 +209,34 @@ def _grid_run(base, name: str, runs: Path):
     return case, AeroelasticModel.from_npz(folder / "model.npz"), build_structure(case.structure), modes
 
 
+def _model_on_grid(model, case, grid, structure, modes, k, method, integration):
+    """``model`` with the tabulated GAF of the FE ``modes`` on another box ``grid`` at
+    ``k`` (the case's Mach number, reference semichord and symmetry), for p-k."""
+    import dataclasses
+    from lco_continuation.aero import aic_table
+    from lco_continuation.aero.gaf import gaf, motion_from_structure
+    from lco_continuation.stages.aero_wing import reference_semichord
+    table = aic_table(grid.corners, case.flight.mach, k, reference_semichord(case), method=method,
+                      integration=integration, symmetry=case.aero.symmetry)
+    return dataclasses.replace(model, k=k, Q=gaf(table, motion_from_structure(structure, grid, modes), grid.areas).Q)
+
+
 def diagnostics(base, runs: Path, log=print) -> list:
     """p-k at K = 1000 and 3000 on the tabulated GAF of the :data:`DIAGNOSTICS` grids:
     the modes and structural matrices of grid r1's run (run first), the AIC table and
     GAF of each grid, no RFA. Returns rows (label, grid, boxes, k table size, (U, f) at
     1000, (U, f) at 3000)."""
-    import dataclasses
-    from lco_continuation.aero import aic_table, wing_panels
-    from lco_continuation.aero.gaf import gaf, motion_from_structure
+    from lco_continuation.aero import wing_panels
     from lco_continuation.flutter import pk_flutter
     from lco_continuation.geometry import WingGeometry
-    from lco_continuation.stages.aero_wing import reference_semichord
     case, model, structure, modes = _grid_run(base, "r1", runs)
     geometry = WingGeometry.from_spec(case.structure)
-    b_ref = reference_semichord(case)
     speeds = case.flight.speeds.values()
     rows = []
     for label, (nc, ncs, ns), ks, integration in DIAGNOSTICS:
         k = np.asarray(ks if ks is not None else case.aero.reduced_frequencies, float)
         grid = wing_panels(geometry, nc, ncs, ns)
-        table = aic_table(grid.corners, case.flight.mach, k, b_ref, method="dlm",
-                          integration=integration, symmetry=case.aero.symmetry)
-        Q = gaf(table, motion_from_structure(structure, grid, modes), grid.areas).Q
-        m = dataclasses.replace(model, k=k, Q=Q)
+        m = _model_on_grid(model, case, grid, structure, modes, k, "dlm", integration)
         u = [_crossing(pk_flutter(m, K, speeds, tol=case.flutter.speed_tolerance).flutter)
              for K in (1000.0, 3000.0)]
         rows.append((label, (nc, ncs, ns), grid.n, k.size, u[0], u[1]))
@@ -298,11 +303,8 @@ def nested_family(base, runs: Path, log=print) -> list:
     divided r x r. The modes and structural matrices are those of grid "case"'s run (run
     first); each grid's AIC table and GAF, no RFA. Returns rows of :func:`grid_table`
     (root-locus entries None)."""
-    import dataclasses
-    from lco_continuation.aero import aic_table, refined_grid_for_case
-    from lco_continuation.aero.gaf import gaf, motion_from_structure
+    from lco_continuation.aero import refined_grid_for_case
     from lco_continuation.flutter import pk_flutter
-    from lco_continuation.stages.aero_wing import reference_semichord
     case, model, structure, modes = _grid_run(base, "case", runs)
     k = np.asarray(case.aero.reduced_frequencies, float)
     speeds, tol = case.flight.speeds.values(), case.flutter.speed_tolerance
@@ -310,9 +312,7 @@ def nested_family(base, runs: Path, log=print) -> list:
     for name, r in NESTED.items():
         t0 = time.perf_counter()
         grid = refined_grid_for_case(case, r)
-        table = aic_table(grid.corners, case.flight.mach, k, reference_semichord(case), method=case.aero.method,
-                          integration=case.aero.integration, symmetry=case.aero.symmetry)
-        m = dataclasses.replace(model, k=k, Q=gaf(table, motion_from_structure(structure, grid, modes), grid.areas).Q)
+        m = _model_on_grid(model, case, grid, structure, modes, k, case.aero.method, case.aero.integration)
         seconds = time.perf_counter() - t0
         a = case.aero
         row = {"name": name, "grid": (r * a.chordwise_boxes, r * a.control_surface_chordwise_boxes,

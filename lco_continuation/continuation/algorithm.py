@@ -73,7 +73,7 @@ def _newton_iterations(problem, z, opts, bordered):
     n = problem.n_unknowns
     z = np.array(z, float)
     resnorm = np.inf
-    small = ""
+    stalled = None
     for it in range(1, opts.newton_max_iter + 1):
         try:
             F, J = problem.evaluate(z[:n], z[n])
@@ -90,14 +90,8 @@ def _newton_iterations(problem, z, opts, bordered):
             # converged at this evaluation: F and J belong to z (no step, no re-evaluation;
             # the hyperplane equation holds exactly after any Newton step)
             return _Corrected(z, F, J, it, True, resnorm)
-        if small:
-            # steps below step_tol: the round-off floor; steps at the solve's round-off
-            # uncertainty alone: within 100 newton_tol as well (such steps still move
-            # the point by up to 10 eps cond |z|)
-            tol = _stalled_tolerance(J, z, bordered, opts)
-            if small == "solve":
-                tol = min(tol, 100.0 * opts.newton_tol)
-            ok = bool(np.all(np.isfinite(J))) and resnorm <= tol
+        if stalled is not None:
+            ok = bool(np.all(np.isfinite(J))) and resnorm <= min(_stalled_tolerance(J, z, bordered, opts), stalled)
             return _Corrected(z, F, J, it, ok, resnorm)
         try:
             if bordered is None:
@@ -112,7 +106,7 @@ def _newton_iterations(problem, z, opts, bordered):
         if not np.all(np.isfinite(dz)):          # a singular system solved to inf or NaN
             return _Corrected(z, F, J, it, False, resnorm)
         z = z + dz
-        small = _at_round_off(dz, z, J if bordered is None else A, bordered is None, opts)
+        stalled = _stalled(dz, z, J if bordered is None else A, bordered is None, opts)
     try:
         F, J = problem.evaluate(z[:n], z[n])
     except (ArithmeticError, ValueError, np.linalg.LinAlgError):
@@ -123,23 +117,24 @@ def _newton_iterations(problem, z, opts, bordered):
     return _Corrected(z, F, J, opts.newton_max_iter, ok, resnorm)
 
 
-def _at_round_off(dz, z, A, square_part: bool, opts):
-    """Whether a Newton step ``dz`` has shrunk to what the arithmetic allows: "step"
-    below ``step_tol`` (1 + |z|), "solve" (with ``opts.solve_round_off``) below the
-    round-off uncertainty of the step's linear solve, 10 eps cond(A) (1 + |z|) (max
-    norms; A the corrector's matrix, its square part without the parameter column when
-    ``square_part``), else "" (false).
+def _stalled(dz, z, A, square_part: bool, opts) -> Optional[float]:
+    """Whether a Newton step ``dz`` has shrunk to what the arithmetic allows, as the cap
+    on the residual then accepted besides the round-off floor: inf below ``step_tol``
+    (1 + |z|); with ``opts.solve_round_off``, 100 ``newton_tol`` below the round-off
+    uncertainty of the step's linear solve, 10 eps cond(A) (1 + |z|) (max norms; A the
+    corrector's matrix, its square part without the parameter column when
+    ``square_part``: such steps still move the point by that much); None otherwise.
     Near a residual's round-off floor Newton's steps wander at that size without ever
     reaching a fixed ``step_tol``; cond is computed only for steps within 1e3 step_tol
     of it."""
     step, scale = float(np.max(np.abs(dz))), 1.0 + float(np.max(np.abs(z)))
     if step <= opts.step_tol * scale:
-        return "step"
+        return np.inf
     if not opts.solve_round_off or step > 1e3 * opts.step_tol * scale:
-        return ""
+        return None
     cond = np.linalg.cond(A[:, :A.shape[0]] if square_part else A)
     at_solve = np.isfinite(cond) and cond <= 1e10 and step <= 10.0 * np.finfo(float).eps * cond * scale
-    return "solve" if at_solve else ""
+    return 100.0 * opts.newton_tol if at_solve else None
 
 
 def _stalled_tolerance(J, z, bordered, opts) -> float:

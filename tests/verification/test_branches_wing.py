@@ -171,32 +171,27 @@ def test_lco1_symmetry_breaking_pitchfork(wing, reference_wing_rfa):
     assert np.linalg.norm(xT - asym.state0) <= 1e-6 * np.linalg.norm(asym.state0)
 
 
-_FLUTTER_MODE = {}
+@pytest.fixture(scope="module", params=["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
+def flutter_mode(request, wing):
+    """(case, hinge law, branch): the flutter-mode family of a wing case traced with H by
+    convergence (the case's default), once per case."""
+    from dataclasses import replace
+    from pathlib import Path
+    from lco_continuation.cases import load_case
+    from lco_continuation.nonlinear.describing import describing_function_branches
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / f"{request.param}.yaml")
+    model, hinge, _, df = wing
+    if case.hinge.stiffness_ratio:
+        hinge = case.hinge_law()
+        df = describing_function_branches(model, hinge, case.flight.speeds.values(), amplitude_max=20.0)
+    fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 30.0))
+    brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
+                            TraceOptions(harmonics=None), df=replace(df, families=(fam,)))
+    assert len(brs) == 1
+    return case, hinge, brs[0]
 
 
-def _flutter_mode_branch(wing, case_name):
-    """The flutter-mode family of a wing case traced with H by convergence (the case's
-    default), once per case name."""
-    if case_name not in _FLUTTER_MODE:
-        from dataclasses import replace
-        from pathlib import Path
-        from lco_continuation.cases import load_case
-        from lco_continuation.nonlinear.describing import describing_function_branches
-        case = load_case(Path(__file__).resolve().parents[2] / "cases" / f"{case_name}.yaml")
-        model, hinge, _, df = wing
-        if case.hinge.stiffness_ratio:
-            hinge = case.hinge_law()
-            df = describing_function_branches(model, hinge, case.flight.speeds.values(), amplitude_max=20.0)
-        fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 30.0))
-        brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
-                                TraceOptions(harmonics=None), df=replace(df, families=(fam,)))
-        assert len(brs) == 1
-        _FLUTTER_MODE[case_name] = (case, hinge, brs[0])
-    return _FLUTTER_MODE[case_name]
-
-
-@pytest.mark.parametrize("case_name", ["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
-def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
+def test_flutter_mode_branch_harmonic_convergence(flutter_mode):
     """Harmonic convergence on the wing's bending-torsion flutter-mode family (about 30 Hz,
     born at the linear flutter speed with the full hinge stiffness), free-play and
     bilinear a = 0.1 (the same model.npz; the hinge law differs): the 1.2 kHz hinge
@@ -208,7 +203,7 @@ def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
     those traced, and its reported values are the exact orbits' (at 97 % of its points or
     more)."""
     from lco_continuation.hb.tracing import hb_error
-    _, _, b = _flutter_mode_branch(wing, case_name)
+    _, _, b = flutter_mode
     assert b.has_exact_orbit.mean() >= 0.97
     rec = b.harmonic_convergence
     tried = {r["harmonics"]: r.get("branch_error", r.get("seed_error")) for r in rec}
@@ -218,12 +213,11 @@ def test_flutter_mode_branch_harmonic_convergence(wing, case_name):
     assert hb_error(b) <= 0.01 or hb_error(b) == min(traced)
 
 
-@pytest.mark.parametrize("case_name", ["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
-def test_flutter_mode_branch_reaches_the_flutter_limit(wing, case_name):
+def test_flutter_mode_branch_reaches_the_flutter_limit(flutter_mode):
     """The flutter limit on the flutter-mode family: theta_peak grows towards the
     amplitude bound (20 delta) as the speed approaches the linear flutter speed with the
     full stiffness (root locus 275.26 m/s, the flutter stage of the case)."""
-    _, hinge, b = _flutter_mode_branch(wing, case_name)
+    _, hinge, b = flutter_mode
     top = int(np.argmax(b.theta_peak))
     assert b.theta_peak[top] >= 15 * hinge.freeplay
     assert b.speed[top] == pytest.approx(275.26, rel=0.002)

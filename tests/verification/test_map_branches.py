@@ -88,6 +88,15 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     _check_map_lcos_on_branches(wing, res, n_min=20, stability=False)
 
 
+def _hb_branches(res) -> list:
+    return [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+
+
+def _lowest_speed(out) -> dict:
+    import json
+    return json.loads((out / "branches_summary.json").read_text())["lowest_lco_speed"]
+
+
 def test_reference_wing_branches_stage(wing_run):
     """Harmonic convergence as the branches stage runs it (H by convergence, the case's
     default): each harmonic-balance branch of the reference wing has its balance's
@@ -95,12 +104,11 @@ def test_reference_wing_branches_stage(wing_run):
     ended above 1 % (stalled: a larger H no closer, or at its end) and the branch kept is
     the closest of those traced to their ends (of all, where none was); the H tried are
     recorded. LCO 1 (near grazing over much of its length) stays at 1.28 % at H = 63,
-    the end of its ladder (docs/nonlinear.md); the others converge. The model is valid at every speed (flutter.validity), so no
-    branch ends at a window where it is not and the lowest-speed summary has no such
-    warning."""
-    import json
+    the end of its ladder (docs/nonlinear.md); the others converge. The model is valid
+    at every speed (flutter.validity), so no branch ends at a window where it is not and
+    the lowest-speed summary has no such warning."""
     _, out, res = wing_run
-    hb = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    hb = _hb_branches(res)
     assert len(hb) >= 4
     above = []
     for b in hb:
@@ -114,14 +122,20 @@ def test_reference_wing_branches_stage(wing_run):
             done = [r["branch_error"] for r in rec if r["completed"] and r["branch_error"] is not None]
             assert len(rec) >= 2 and err == min(done or errs), (b["family"], rec)
     assert len(above) <= 2, above
-    low = json.loads((out / "branches_summary.json").read_text())["lowest_lco_speed"]
+    low = _lowest_speed(out)
     assert _invalid_windows(res) == []
     assert not [b for b in hb if "invalid_speed_window" in b["ends"]]
     assert "artefact_warning" not in low
-    # periodicity on the stage's own output: the points flagged exact_orbit are
-    # periodic orbits of the exported model.npz (DOP853 rtol 1e-10, events at the
-    # switches: back to state0 within 1e-6 after one period); stability is reported
-    # exactly where they are; nearly every point has one
+
+
+def test_reference_wing_stage_exact_orbits(wing_run):
+    """The branches stage's own output (the case's run): the points flagged exact_orbit
+    are periodic orbits of the exported model.npz, stability is reported exactly where
+    they are, the others say why, and each branch's counts are its points'."""
+    _, out, res = wing_run
+    hb = _hb_branches(res)
+    # periodic orbits: DOP853 rtol 1e-10, events at the switches, back to state0 within
+    # 1e-6 after one period; nearly every point has one
     import numpy as np
     from lco_continuation.model import AeroelasticModel, piecewise_system
     from lco_continuation.simulate import integrate_events
@@ -146,12 +160,17 @@ def test_reference_wing_branches_stage(wing_run):
             xT = integrate_events(piecewise_system(model, p["speed"], hinge), x0, T, method="DOP853",
                                   rtol=1e-10, max_step=T / 4000).x_end
             assert np.linalg.norm(xT - x0) <= 1e-6 * np.linalg.norm(x0), (b["family"], p["speed"])
+
+
+def test_reference_wing_stage_lowest_speed(wing_run):
+    """The branches stage's lowest LCO speed per branch: IPOPT on the balance against the
+    continuation's located fold or the bound that holds."""
+    wing, out, res = wing_run
+    low = _lowest_speed(out)
     # IPOPT (min U subject to the balance) and the continuation agree on each branch's
     # lowest speed: a located fold (two algorithms on the same equations: 1e-7; 1e-4 where
-    # IPOPT stops at its acceptable level, not its tolerance: on the flutter-mode family,
-    # where both stop at the same point near 275.41 m/s, the balance's trace on a
-    # step-size collapse there), or the amplitude bound on the flutter-mode branch (the
-    # continuation's last point there: 1e-3)
+    # IPOPT stops at its acceptable level, not its tolerance), or the amplitude bound on
+    # the flutter-mode branch (the continuation's last point there: 1e-3)
     # (IPOPT may fail on LCO 1 at its H, 21 with the default fit: its exact fold at the
     # branch's low end is then the figure, results.json lowest_lco_speed)
     ok = [d for d in low["per_branch"] if d["success"]]
