@@ -81,8 +81,9 @@ class ValidityCheck:
     """``windows`` (:class:`ValidityWindow`, by speed), ``compared`` (nU,) pairs compared
     at each speed, ``max_damping_difference`` the largest |g_model - g_pk| of a pair
     (g = 2 Re / |Im|; p-k's damping is exact only at g = 0, so this is large for heavily
-    damped roots: reference wing, the first bending root at 300 m/s, g = -3.9 vs -1.8;
-    the signs, which the windows compare, are what p-k gets right)."""
+    damped roots: on the reference wing, cases/bae2004_wing_freeplay.yaml, the largest is
+    0.20, the first bending root's at 300 m/s, g = -1.49 vs -1.29; the signs, which the
+    windows compare, are what p-k gets right)."""
 
     windows: Tuple[ValidityWindow, ...]
     compared: np.ndarray

@@ -14,7 +14,10 @@ published flutter point (the study's Table 2,
 196.9 m/s and 79.6 Hz at K = 1000 N m/rad, within 3 % and 2 %: the planform was fitted
 to it with the study's other linear figures by scripts/fit_reference_wing.py with p-k
 on the tabulated GAF, so this checks the root locus of the RFA state space, which the
-fit did not use)."""
+fit did not use), and the two minima of flutter speed against hinge stiffness of the
+study's Fig. 5 (about 30 m/s, 20 Hz near K = 20 N m/rad; about 125 m/s, 60 Hz near
+300 N m/rad), speed and frequency within 10 % but the first minimum's frequency, which
+the planform family cannot reach (a strict xfail; docs/structure.md)."""
 
 import numpy as np
 import pytest
@@ -201,3 +204,60 @@ def test_case_flutter_meets_the_nested_grid_study(wing, tmp_path_factory):
     rich = pk_flutter(model, 1000.0, speeds).flutter
     assert case_grid.speed / 195.98 - 1 > 0.06
     assert abs(rich.speed / 195.98 - 1) < 0.005, rich.speed
+
+
+#: Bae, Inman & Lee 2004, Fig. 5 (read from the text: "about"): the two minima of flutter
+#: speed against hinge stiffness, (K range searched in N m/rad, speed m/s, frequency Hz);
+#: the ranges are scripts/make_validation.py's, each bracketing one of the study's minima
+#: ("near K_theta = 20" and "near 300") and none of the other
+FIG5_MINIMA = (((5.0, 60.0), 30.0, 20.0), ((100.0, 800.0), 125.0, 60.0))
+
+FIRST_MINIMUM_FREQUENCY = (
+    "unreachable by the planform family: the first minimum lies at the first flap-mode "
+    "switch and its frequency is locked to the first bending mode (about 0.98 of it; ours "
+    "15.65 Hz, -22 %), so 20 Hz needs a first bending near 20.4 Hz, 31 % above Table 1's "
+    "15.61 Hz, which the fit holds to 2 % (docs/structure.md, \"Fig. 5's first minimum "
+    "cannot reach 20 Hz\")")
+
+
+@pytest.fixture(scope="module")
+def fig5_minima(wing):
+    """The lowest flutter crossing in each range of FIG5_MINIMA, over the stiffnesses of
+    the case's own sweep (flutter.hinge_sweep: 60 log-spaced values, 1 to 1e4 N m/rad)
+    that lie in it, root locus over the case's speeds (10-300 m/s): what the flutter
+    stage writes to results.json's hinge_sweep, restricted to the two ranges."""
+    from lco_continuation.flutter import hinge_sweep, log_stiffnesses
+    case, out, res, model = wing
+    sw = case.flutter.hinge_sweep
+    Ks = log_stiffnesses(sw.start, sw.stop, sw.count)
+    minima = []
+    for (lo, hi), _, _ in FIG5_MINIMA:
+        inside = Ks[(Ks >= lo) & (Ks <= hi)]
+        s = hinge_sweep(model, inside, case.flight.speeds.values(), tol=case.flutter.speed_tolerance)
+        found = [(c.speed, i) for i, c in enumerate(s.flutter) if c is not None]
+        assert found, f"no flutter for K in [{lo:g}, {hi:g}]"
+        i = min(found)[1]
+        # a minimum of the sweep, not the end of the range searched
+        assert 0 < i < inside.size - 1, (lo, hi, inside[i])
+        minima.append(s.flutter[i])
+    return minima
+
+
+@pytest.mark.parametrize("which", (0, 1), ids=("K_near_20", "K_near_300"))
+def test_fig5_minimum_flutter_speed(fig5_minima, which):
+    """Published data: Bae, Inman & Lee (2004) Fig. 5, the lowest flutter speed about
+    30 m/s near K_theta = 20 N m/rad and about 125 m/s near 300 N m/rad, each within
+    10 % (the tolerance for a value the study gives as "about")."""
+    _, ref, _ = FIG5_MINIMA[which]
+    assert fig5_minima[which].speed == pytest.approx(ref, rel=0.10)
+
+
+@pytest.mark.parametrize("which", (
+    pytest.param(0, marks=pytest.mark.xfail(strict=True, reason=FIRST_MINIMUM_FREQUENCY)),
+    1), ids=("K_near_20", "K_near_300"))
+def test_fig5_minimum_flutter_frequency(fig5_minima, which):
+    """Published data: Bae, Inman & Lee (2004) Fig. 5, the flutter frequency at the two
+    minima, about 20 Hz (near K_theta = 20 N m/rad) and about 60 Hz (near 300 N m/rad),
+    each within 10 %."""
+    _, _, ref = FIG5_MINIMA[which]
+    assert fig5_minima[which].frequency_hz == pytest.approx(ref, rel=0.10)
