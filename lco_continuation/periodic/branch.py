@@ -30,7 +30,7 @@ from .certificate import certify_orbit, excursion_times, interior_margin, segmen
 from .floquet import Floquet, floquet, stability_change
 from .joining import KnownOrbits
 from .sequence import merged_durations, split_durations
-from .switching import SwitchingOrbit, SwitchingProblem
+from .switching import SwitchingOrbit, SwitchingProblem, rotation
 
 
 class BranchEnd(enum.Enum):
@@ -160,11 +160,14 @@ def _events():
             Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify, tol=1e-6)]
 
 
-def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: Optional[KnownOrbits]):
+def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: Optional[KnownOrbits],
+          own: Optional[KnownOrbits] = None):
     """The stop rule of one piece. A point beyond a grazing point is not an orbit of the
     piece's sequence: in the step to it only the grazing event is located (the others
     there are the switching problem's singular turn at grazing, or artefacts of that
-    point). A point on a ``known`` branch ends the branch (it goes on as that one)."""
+    point). A point on a ``known`` branch ends the branch (it goes on as that one); a
+    point on an ``own`` piece (one this branch traced before, in either direction)
+    closes the branch's loop."""
     vanishes = Stop("an excursion vanishes", locate=("grazing_vanishes",))
 
     def rule(v):
@@ -179,8 +182,7 @@ def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: O
             k, t, side = m["margin_at"]
             watch.change = ("split", k, t, side)
             return Stop("an excursion appears", locate=("grazing_appears",))
-        if m["certified"] < 0.5 and m["uncertified_segment"] is not None and \
-                m["uncertified_segment"] == m["k_short"]:
+        if m["certified"] < 0.5 and _at_vanishing(m):
             watch.change = ("merge", m["k_short"])      # the vanishing excursion, at zero length
             return vanishes
         if m["certified"] < 0.5:
@@ -192,6 +194,9 @@ def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: O
         if known and known.joins(problem, v.u, v.p, opts.ds):
             watch.change = ("joined",)
             return Stop("joined a branch traced before", True)
+        if own and own.joins(problem, v.u, v.p, opts.ds):
+            watch.change = ("closed",)
+            return Stop("closed loop: returned to an orbit traced before on this branch", True)
         return None
     return rule
 
@@ -214,6 +219,18 @@ def _at_vanished_excursion(m, near: float = 1e-4) -> bool:
     dur = m["orbit"].durations
     n, T = dur.size, float(np.sum(dur))
     return bool((k == (ks + 1) % n and t < near * T) or (k == (ks - 1) % n and dur[k] - t < near * T))
+
+
+def _at_vanishing(m, near: float = 1e-3) -> bool:
+    """Is the segment the certificate could not prove the shortest excursion, or, where
+    that is shorter than ``near`` of the period, one of its two neighbours? As an
+    excursion shrinks to zero its end crossings, which are its neighbours' ends too,
+    turn tangential, and the certificate cannot prove a tangential crossing."""
+    k, ks = m["uncertified_segment"], m["k_short"]
+    if k is None or ks is None:
+        return False
+    n = m["orbit"].sequence.m
+    return k == ks or (m["shortest"] < near and k in ((ks - 1) % n, (ks + 1) % n))
 
 
 def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> ContinuationOptions:
@@ -363,11 +380,6 @@ def _split_solve(new, old: SwitchingOrbit, k: int, side: int, value=None):
     return new.solve(old.x0, split_durations(old.durations, k, *times), old.value if value is None else value)
 
 
-def _rotated(orb: SwitchingOrbit, shift: int):
-    """(sequence, x0, durations) of ``orb`` started ``shift`` segments later."""
-    return orb.sequence.rotated(shift), orb.X[shift].copy(), np.roll(orb.durations, -shift)
-
-
 #: what :func:`_merge_start` returns where the orbit no longer crosses a breakpoint
 LEAVES_SWITCHING = "leaves switching"
 
@@ -395,7 +407,7 @@ def _merge_start(problem, before, behind, k, ahead: float = 0.05):
     new = problem.with_sequence(mseq)
 
     def mapped(m):
-        _, x0, tau = _rotated(m["orbit"], shift)
+        _, x0, tau = rotation(m["orbit"], shift)
         return np.append(*new.pack(x0, merged_durations(tau, 1), m["orbit"].value))
     zg, zb = mapped(before), mapped(behind)
     step = zg - zb
@@ -414,11 +426,13 @@ def _merge_start(problem, before, behind, k, ahead: float = 0.05):
 
 
 def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction: int, opts: ExactOptions,
-                     known: Optional[KnownOrbits] = None):
+                     known: Optional[KnownOrbits] = None, own: Optional[KnownOrbits] = None):
     """The pieces of the branch from ``orbit`` in one direction and how it ended. Each
     piece after a sequence change starts with the grazing orbit in its own unknowns,
     and the piece before it ends with that orbit, so that every parameter value
-    between two pieces is bracketed by one."""
+    between two pieces is bracketed by one. Each piece's orbits are added to ``own``
+    (the branch's pieces so far) as it ends, for the pieces after it."""
+    own = own if own is not None else KnownOrbits(rotations=True)
     u0, p0 = problem.pack(orbit.x0, orbit.durations, orbit.value)
     tangent0, head = None, []
     pieces: List[_Piece] = []
@@ -426,19 +440,19 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         watch = _Watch()
         br = continuation(problem.continuation_problem(), u0, p0, _continuation_options(opts, problem),
                           direction=direction, tangent0=tangent0, monitor=_monitor(problem),
-                          events=_events(), stop=_stop(watch, opts, problem, known))
+                          events=_events(), stop=_stop(watch, opts, problem, known, own))
         if br.end is End.START_FAILED:
             return pieces, (BranchEnd.START_FAILED, br.reason)
         pts = head + [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
         change = watch.change
-        if change is None or change[0] in ("amplitude", "joined"):
+        if change is None or change[0] in ("amplitude", "joined", "closed"):
             pieces.append(_Piece(problem, pts, _specials(br)))
             if change is None:
                 return pieces, (_ENDS.get(br.end, BranchEnd.STEP_COLLAPSE), br.reason)
             if change[0] == "amplitude":
                 return pieces, (BranchEnd.AMPLITUDE_LIMIT, br.reason)
-            return pieces, (BranchEnd.JOINED, f"{br.reason} at {problem.family.parameter} = "
-                            f"{pts[-1]['orbit'].value:.6g}")
+            end = BranchEnd.JOINED if change[0] == "joined" else BranchEnd.CLOSED_LOOP
+            return pieces, (end, f"{br.reason} at {problem.family.parameter} = {pts[-1]['orbit'].value:.6g}")
         after = pts.pop()                           # beyond the grazing point: not an orbit of this sequence
         kind = {"split": "grazing_appears", "merge": "grazing_vanishes"}.get(change[0])
         before = _located_monitor(br, kind)
@@ -458,6 +472,7 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
                             f"{after['orbit'].value:.6g} (segment {after['uncertified_segment']} of "
                             f"{after['orbit'].sequence})")
         pieces.append(_Piece(problem, pts + [before], sps))
+        own.add([m["orbit"] for m in pieces[-1].points])
         if change[0] == "split":
             nxt = _split_start(problem, before, after, change)
         else:
@@ -500,10 +515,14 @@ def trace_orbits(problem: SwitchingProblem, orbit: SwitchingOrbit, options: Exac
     """The branch of exact orbits through ``orbit`` (a certified solution of
     ``problem``), continued both ways until each end's :class:`BranchEnd`; an end that
     reaches an orbit of one of the ``known`` branches (ExactBranch, traced before)
-    stops there (:attr:`BranchEnd.JOINED`)."""
-    index = KnownOrbits(known)
-    down, end_down = _trace_direction(problem, orbit, -1, options, index)
-    up, end_up = _trace_direction(problem, orbit, +1, options, index)
+    stops there (:attr:`BranchEnd.JOINED`), one that returns to an orbit the branch
+    traced itself, in another piece or the other direction, closes its loop there
+    (:attr:`BranchEnd.CLOSED_LOOP`)."""
+    index, own = KnownOrbits(known), KnownOrbits(rotations=True)
+    down, end_down = _trace_direction(problem, orbit, -1, options, index, own)
+    if down:
+        own.add([m["orbit"] for m in down[-1].points])
+    up, end_up = _trace_direction(problem, orbit, +1, options, index, own)
     rows, problems, sps = [], [], []
     for i, pc in enumerate(reversed(down)):
         problems.append(pc.problem)

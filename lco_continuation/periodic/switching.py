@@ -163,6 +163,17 @@ class SwitchingOrbit:
         return float(np.sum(self.durations)) * (2.0 if self.sequence.mirror else 1.0)
 
 
+def rotation(orbit: SwitchingOrbit, shift: int):
+    """(sequence, x0, durations) of ``orbit`` started ``shift`` segments later
+    (0 <= shift < m, or < 2 m for a mirror sequence: from the second half's switches on,
+    whose states are the first half's mirrored, -X)."""
+    m = orbit.sequence.m
+    if not 0 <= shift < (2 * m if orbit.sequence.mirror else m):
+        raise ValueError(f"shift {shift} out of range for {m} segments")
+    x0 = orbit.X[shift] if shift <= m else -orbit.X[shift - m]
+    return orbit.sequence.rotated(shift), np.array(x0, float), np.roll(orbit.durations, -(shift % m))
+
+
 class SwitchingProblem:
     """The switching-time problem of ``family`` (model.piecewise.PiecewiseFamily: the
     systems along one parameter) with one ``sequence``, posed for

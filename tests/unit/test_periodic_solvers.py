@@ -219,3 +219,59 @@ def test_solve_at_a_parameter_without_closed_form_flows_is_no_orbit(point):
     with np.errstate(invalid="ignore", divide="ignore"):
         assert not problem.regions(np.inf).ok
         assert problem.solve(orbit.x0, orbit.durations, np.inf) is None
+
+
+def test_an_orbit_started_at_another_switch_solves_the_rotated_sequence(point):
+    """periodic/switching.py ``rotation``: the orbit started at each of its switches (both
+    halves of the mirror-symmetric period) is a solution of the switching problem of the
+    rotated sequence, with the same period."""
+    from lco_continuation.periodic.switching import rotation
+    _, _, _, _, _, problem, orbit = point
+    m = orbit.sequence.m
+    assert orbit.sequence.mirror
+    for shift in range(2 * m):
+        seq, x0, tau = rotation(orbit, shift)
+        rotated = problem.with_sequence(seq)
+        u, p = rotated.pack(x0, tau, orbit.value)
+        assert np.max(np.abs(rotated.continuation_problem().residual(u, p))) < 1e-8, shift
+        assert np.sum(tau) == pytest.approx(np.sum(orbit.durations), rel=1e-14)
+    with pytest.raises(ValueError):
+        rotation(orbit, 2 * m)
+
+
+def test_a_known_branch_under_another_phase_condition_joins_with_rotations(point):
+    """periodic/joining.py: a point between two known orbits, posed with the sequence
+    started one switch later, lies on their chord with ``rotations`` and not without."""
+    from lco_continuation.periodic.joining import KnownOrbits
+    from lco_continuation.periodic.switching import rotation
+    _, _, _, _, _, problem, orbit = point
+    v = orbit.value
+    o = [problem.solve(orbit.x0, orbit.durations, v + dv, tol=1e-11) for dv in (0.0, 0.02, 0.01)]
+    assert all(x is not None for x in o)
+    seq, x0, tau = rotation(o[2], 1)
+    rotated = problem.with_sequence(seq)
+    assert seq != orbit.sequence
+    u, p = rotated.pack(x0, tau, o[2].value)
+    for rotations, joins in ((True, True), (False, False)):
+        known = KnownOrbits(rotations=rotations)
+        known.add(o[:2])
+        assert known.joins(rotated, u, p, 1e-3) is joins
+
+
+def test_a_neighbour_of_a_vanishing_excursion_counts_as_its_vanishing():
+    """periodic/branch.py ``_at_vanishing``: the certificate's failure on the shortest
+    excursion, or on a neighbour (cyclic) of it once it is shorter than 1e-3 of the
+    period (its end crossings turn tangential), is the excursion vanishing; elsewhere,
+    or on a neighbour of a longer excursion, it is not."""
+    from types import SimpleNamespace
+    from lco_continuation.periodic.branch import _at_vanishing
+    orbit = SimpleNamespace(sequence=SimpleNamespace(m=12))
+
+    def m(k, ks, shortest):
+        return {"uncertified_segment": k, "k_short": ks, "shortest": shortest, "orbit": orbit}
+    assert _at_vanishing(m(4, 4, 0.2))
+    assert _at_vanishing(m(3, 4, 2e-7)) and _at_vanishing(m(5, 4, 2e-7))
+    assert _at_vanishing(m(11, 0, 2e-7)) and _at_vanishing(m(0, 11, 2e-7))
+    assert not _at_vanishing(m(3, 4, 0.01))
+    assert not _at_vanishing(m(6, 4, 2e-7))
+    assert not _at_vanishing(m(None, 4, 2e-7)) and not _at_vanishing(m(3, None, 2e-7))

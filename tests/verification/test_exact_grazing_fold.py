@@ -10,7 +10,11 @@ fixture shared by the other reference-wing tests, so that this test runs beside 
 pytest-xdist). Its flutter-mode family (about 30 Hz) meets such a grazing
 point near 275.95 m/s. Checked: the family's exact branch, traced alone from its
 describing-function seeds (`branches.method: exact`), is one branch over 275.3-293 m/s, every point a
-certified orbit, with the grazing point located on it."""
+certified orbit, with the grazing point located on it. Also traced alone: LCO 1 (about
+15 Hz), whose branch goes round a tangle of grazing points at 33-40 m/s and returns onto
+itself there (a closed loop, with its switches counted from another one), and LCO 3
+(about 81 Hz), through a grazing point where an in-gap segment between two excursions
+vanishes and its neighbours' end crossings turn tangential."""
 from pathlib import Path
 
 import numpy as np
@@ -23,20 +27,32 @@ from lco_continuation.model import AeroelasticModel
 from lco_continuation.nonlinear.describing import describing_function_branches
 from lco_continuation.pipeline import run_case
 
-#: the slow tier: the wing's modes, aero (two grids), rfa and the exact branch (about 90 s)
-pytestmark = pytest.mark.slow
+#: the slow tier: the wing's modes, aero (two grids), rfa and the exact branches (about
+#: 2 min); the module's tests share one model, in one pytest-xdist worker
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("exact_wing")]
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "bae2004_wing_freeplay.yaml"
 
 
-def test_exact_branch_turns_back_at_a_grazing_point(tmp_path):
+@pytest.fixture(scope="module")
+def wing(tmp_path_factory):
+    """(model, hinge law, speeds, describing-function families) of the case."""
     case = load_case(CASE)
-    run_case(case, tmp_path, only=["rfa"], quiet=True, log=lambda m: None)
-    model = AeroelasticModel.from_npz(tmp_path / "model.npz")
+    out = tmp_path_factory.mktemp("exact_wing")
+    run_case(case, out, only=["rfa"], quiet=True, log=lambda m: None)
+    model = AeroelasticModel.from_npz(out / "model.npz")
     hinge = case.hinge_law()
     speeds = np.arange(10.0, 300.01, 5.0)
-    df = describing_function_branches(model, hinge, speeds, amplitude_max=20.0)
-    fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 30.2))
+    return model, hinge, speeds, describing_function_branches(model, hinge, speeds, amplitude_max=20.0)
+
+
+def _family(df, hz):
+    return min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - hz))
+
+
+def test_exact_branch_turns_back_at_a_grazing_point(wing):
+    model, hinge, speeds, df = wing
+    fam = _family(df, 30.2)
     assert 29.0 < np.median(fam.frequency_hz) < 31.5
     from dataclasses import replace
     lines = []
@@ -48,3 +64,47 @@ def test_exact_branch_turns_back_at_a_grazing_point(tmp_path):
     assert np.all(b.has_exact_orbit)
     grazing = [sp["speed"] for sp in b.special_points if sp["type"] == "grazing"]
     assert any(275.5 < u < 276.5 for u in grazing), grazing
+
+
+def _alone(wing, hz):
+    """The exact branches of the family nearest ``hz`` traced alone (the case's seeds:
+    H = 9), with the log."""
+    from dataclasses import replace
+    model, hinge, speeds, df = wing
+    lines = []
+    out = trace_exact_branches(model, hinge, speeds, TraceOptions(harmonics=9),
+                               replace(df, families=(_family(df, hz),)), log=lines.append)
+    return out, lines
+
+
+def test_lco1_alone_closes_its_loop_and_ends_at_grazing(wing):
+    """LCO 1 (about 15 Hz at its seed): one branch, every point a certified orbit, over
+    the low speeds where the study's LCO 1 lives (35-58 m/s included); one end at the
+    grazing point near 77 m/s where no excursion is left, the other where the branch,
+    past the tangle of grazing points at 33-40 m/s, returns onto an orbit it traced
+    (the same orbits with the switches counted from another one): a closed loop, not a
+    failure."""
+    from lco_continuation.periodic.branch import BranchEnd
+    out, lines = _alone(wing, 15.3)
+    assert len(out) == 1, lines
+    b = out[0]
+    assert b.completed and np.all(b.has_exact_orbit), b.status
+    assert np.min(b.speed) < 35.0 and np.max(b.speed) > 76.0, (np.min(b.speed), np.max(b.speed))
+    ends = {e for e, _ in b.exact.branches[0].ends}
+    assert ends == {BranchEnd.CLOSED_LOOP, BranchEnd.GRAZING}, b.exact.branches[0].ends
+
+
+def test_lco3_alone_goes_through_a_vanishing_in_gap_segment(wing):
+    """LCO 3 (about 81 Hz): one branch from its fold near 189.5 m/s to the end of the
+    speed range both ways, every point certified, through the grazing point near
+    201.44 m/s where an in-gap segment vanishes (located, and the branch goes on with
+    the merged sequence)."""
+    from lco_continuation.periodic.branch import BranchEnd
+    out, lines = _alone(wing, 81.0)
+    assert len(out) == 1, lines
+    b = out[0]
+    assert b.completed and np.all(b.has_exact_orbit), b.status
+    assert [e for e, _ in b.exact.branches[0].ends] == [BranchEnd.PARAMETER_RANGE] * 2
+    assert 189.0 < np.min(b.speed) < 190.0 and np.max(b.speed) == pytest.approx(300.0)
+    grazing = [sp["speed"] for sp in b.special_points if sp["type"] == "grazing"]
+    assert any(abs(u - 201.44) < 0.01 for u in grazing), grazing
