@@ -295,16 +295,23 @@ def nearest_special(branch, value: float, types: Optional[Sequence[str]] = ("fol
 
 
 def _end_nearer(branch, value: float) -> bool:
-    """An end of ``branch`` lies nearer to ``value`` than any of its folds."""
+    """An end of ``branch`` lies nearer to ``value`` than any of its folds (or it has no
+    points)."""
+    if not len(branch):
+        return True
     fold = nearest_special(branch, value)
     v_end = min((branch.value[0], branch.value[-1]), key=lambda v: abs(v - value))
     return fold is None or abs(fold.value - value) > abs(v_end - value)
 
 
 def why_not(branch, value: float) -> str:
-    """Why ``branch`` has no orbit at ``value``: the fold or the end that bounds it."""
-    fold = nearest_special(branch, value)
+    """Why ``branch`` has no orbit at ``value``: the fold or the end that bounds it (or
+    how it ended where it has no points)."""
     lo_end, hi_end = branch.ends
+    if not len(branch):
+        return "the exact branch has no points (" + "; ".join(
+            f"{end.name.lower()}: {msg}" for end, msg in dict.fromkeys((lo_end, hi_end))) + ")"
+    fold = nearest_special(branch, value)
     ends = [(branch.value[0], lo_end), (branch.value[-1], hi_end)]
     v_end, (end, msg) = min(ends, key=lambda e: abs(e[0] - value))
     if not _end_nearer(branch, value):

@@ -54,13 +54,10 @@ class KnownOrbits:
         if key not in self._chords:
             A, B = [], []
             for seq, pairs in self._points.items():
-                shifts = _shifts(seq, problem.sequence) if self.rotations else [0] * (seq == problem.sequence)
-                for shift in shifts:
-                    def z(o):
-                        _, x0, tau = rotation(o, shift)
-                        return np.append(*problem.pack(x0, tau, o.value))
-                    A += [z(a) for a, _ in pairs]
-                    B += [z(b) for _, b in pairs]
+                same = [0] if seq == problem.sequence else []
+                for shift in _shifts(seq, problem.sequence) if self.rotations else same:
+                    A += [_packed(problem, a, shift) for a, _ in pairs]
+                    B += [_packed(problem, b, shift) for _, b in pairs]
             self._chords[key] = (np.array(A), np.array(B))
         return self._chords[key]
 
@@ -84,3 +81,9 @@ def _shifts(sequence, target) -> list:
         return []
     laps = 2 if sequence.mirror else 1
     return [k for k in range(laps * sequence.m) if sequence.rotated(k) == target]
+
+
+def _packed(problem, orbit, shift: int) -> np.ndarray:
+    """``orbit`` started ``shift`` switches later, in ``problem``'s scaled unknowns."""
+    _, x0, tau = rotation(orbit, shift)
+    return np.append(*problem.pack(x0, tau, orbit.value))

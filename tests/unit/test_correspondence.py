@@ -81,3 +81,17 @@ def test_window_does_not_reach_across_a_fold_among_short_steps():
     # the short step before the turn is skipped, the two at the turn count: the window
     # ends one interval beyond the fold, as a window of regular steps would
     assert _window(sig, 10, 2) == (8, 13)
+
+
+def test_an_exact_branch_without_points_says_how_it_ended():
+    """An exact branch whose start failed both ways has no points: every balance point
+    read from it gets no orbit and a reason naming that end (no exception)."""
+    from lco_continuation.periodic.branch import BranchEnd, ExactBranch
+    from lco_continuation.periodic.correspondence import orbits_along
+    end = (BranchEnd.START_FAILED, "Newton residual 3e-02 after 12 iterations")
+    empty = ExactBranch(np.array([]), (), (), np.array([]), np.array([]), np.array([], int), (), (), (end, end))
+    out = orbits_along(empty, [10.0, 11.0], [1e-3, 1.1e-3], [0.1, 0.1], 1.0, 1e-3)
+    assert len(out) == 2
+    for at in out:
+        assert at.orbit is None and at.reason == ("the exact branch has no points (start_failed: Newton "
+                                                  "residual 3e-02 after 12 iterations)")
