@@ -251,7 +251,8 @@ def exact_points(tr, hb, br, keep, family: ExactFamily) -> ExactPoints:
 
 def exact_specials(tr, family: ExactFamily, lo: float, hi: float) -> list:
     """The located special points of the family's exact branches between the parameter
-    values ``lo`` and ``hi`` (the balance branch's span), as results.json dicts."""
+    values ``lo`` and ``hi`` (the balance branch's span, a little widened), as
+    results.json dicts."""
     out, seen = [], set()
     for eb in family.branches:
         grazes = [g.value for g in eb.special_points if g.type == "grazing"]

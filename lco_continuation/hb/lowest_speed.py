@@ -89,12 +89,21 @@ def _valid_bounds(branch, speeds, invalid_speeds) -> Tuple[float, float]:
     return lo, hi
 
 
+def _continuation_folds(branch) -> list:
+    """The speeds of the folds the branch's own continuation located: the balance's on a
+    balance branch (IPOPT solves the balance; the exact orbits' folds beside them are
+    reported apart), the exact orbits' on an exact branch."""
+    source = "exact" if branch.method == "exact" else "harmonic_balance"
+    return [sp["speed"] for sp in branch.special_points
+            if sp["type"] == "fold" and sp.get("source", "harmonic_balance") == source]
+
+
 def _on_branch(model, hinge, branch, bounds, amplitude_max) -> dict:
     """IPOPT on one branch, against the continuation's fold (where IPOPT ends on one, no
     bound active) or the branch's lowest point."""
     d = {"branch": branch.id}
     d.update(lowest_lco_speed_on_branch(model, hinge, branch, bounds, amplitude_max).summary())
-    folds = [sp["speed"] for sp in branch.special_points if sp["type"] == "fold"]
+    folds = _continuation_folds(branch)
     exact = [sp["speed"] for sp in branch.special_points if sp["type"] == "fold" and sp.get("source") == "exact"]
     d["continuation_fold"] = min(folds) if folds else None
     d["exact_fold"] = min(exact) if exact else None
@@ -182,7 +191,7 @@ def lowest_lco_speed(model, hinge, branches: Sequence, df, speeds, amplitude_max
     per = tuple(d if isinstance(d, dict) else d.result() for d in per)
     ok = [d for d in per if d["success"]]
     best = min(ok, key=lambda d: d["speed"]) if ok else None
-    folds = [(float(sp["speed"]), b.id) for b in in_speed for sp in b.special_points if sp["type"] == "fold"]
+    folds = [(float(u), b.id) for b in in_speed for u in _continuation_folds(b)]
     lowest_point = min((float(b.speed.min()) for b in in_speed), default=None)
     return LowestSpeed(
         optimisation=best, per_branch=per,

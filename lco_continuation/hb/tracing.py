@@ -401,8 +401,11 @@ def _to_lco(tr: _Tracer, hb, br, bid: int, family: str, exact_cache=None) -> LCO
                              known=known)
         if exact_cache is not None:
             exact_cache[family] = exact
-        vals = mon["value"]
-        sps += exact_specials(tr, exact, float(vals.min()), float(vals.max()))
+        lo, hi = float(np.min(mon["value"])), float(np.max(mon["value"]))
+        # the span widened by 0.1 %: the exact fold that bounds the balance's end fold
+        # lies off it by the balance's error, often just beyond the balance's span
+        pad = 1e-3 * max(abs(lo), abs(hi))
+        sps += exact_specials(tr, exact, lo - pad, hi + pad)
     pts = exact_points(tr, hb, br, keep, exact)
     mm = np.where(pts.found, pts.max_modulus, np.nan)
     stable = np.array([bool(m < 1.0) if s else None for s, m in zip(pts.found, mm)], dtype=object)

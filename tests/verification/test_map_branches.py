@@ -189,3 +189,25 @@ def test_reference_wing_stage_lowest_speed(wing_run):
         tol = 1e-3 if d["active_bound"] is not None else 1e-4 if d["status"] == "Solved_To_Acceptable_Level" \
             else 1e-7
         assert abs(d["relative_difference"]) <= tol, d
+
+
+def test_reference_wing_low_end_folds_located_on_the_exact_orbits(wing_run):
+    """Where a balance branch of the case begins at a fold (its lowest point), the exact
+    orbits place that fold too, within the balance's stated error (its hb_theta_peak_error
+    as a relative speed, at least 1e-3: the section's check in tests/unit/test_periodic.py),
+    and the branch's lowest_lco_speed entry names it as the exact fold."""
+    _, out, res = wing_run
+    per_branch = {d["branch"]: d for d in _lowest_speed(out)["per_branch"]}
+    checked = 0
+    for b in _hb_branches(res):
+        low = min(p["speed"] for p in b["points"])
+        folds = {src: [sp["speed"] for sp in b["special_points"] if sp["type"] == "fold" and sp["source"] == src]
+                 for src in ("harmonic_balance", "exact")}
+        hb_folds, exact = folds["harmonic_balance"], folds["exact"]
+        if not hb_folds or min(hb_folds) > low * (1 + 1e-6):
+            continue                 # the branch does not begin at a balance fold
+        tol = max(b["hb_theta_peak_error"], 1e-3) * min(hb_folds)
+        assert exact and min(abs(f - min(hb_folds)) for f in exact) <= tol, (b["id"], min(hb_folds), exact[:3])
+        assert per_branch[b["id"]]["exact_fold"] == pytest.approx(min(exact), rel=1e-12)
+        checked += 1
+    assert checked >= 3             # LCO 1, LCO 2 and LCO 3 begin at folds
