@@ -202,73 +202,81 @@ def continuation(problem: ContinuationProblem, u0, p0: float,
     numerical trouble: the branch ends, with the reason recorded."""
     opts = options
     n = problem.n_unknowns
-    evs = _all_events(opts, events)
-
-    def finish(points, sps, completed, reason, end, stop_kinds=()):
-        return _branch(problem, opts, points, sps, completed, reason, end, stop_kinds)
-
-    def with_monitor(c):
-        if monitor is not None:
-            m = monitor(c.z[:n], float(c.z[n]))
-            c.monitor = m if isinstance(m, Mapping) else dict(m)
-        return c
-
+    with_monitor = _monitored(monitor, n)
     start = _start(problem, np.append(np.asarray(u0, float), float(p0)), opts, start_constraint)
     if not start.ok:
         # still report the (failed) start so the caller sees the residual
         start.tangent = np.zeros(n + 1)
         start.tangent[-1] = 1.0
-        return finish([start], (), False,
-                      f"the starting point did not converge (residual {start.resnorm:.3g} "
-                      f"after {start.iterations} Newton iterations)", End.START_FAILED)
+        return _branch(problem, opts, [start], (), False,
+                       f"the starting point did not converge (residual {start.resnorm:.3g} "
+                       f"after {start.iterations} Newton iterations)", End.START_FAILED)
     start.tangent = _tangent(start.J, _first_direction(n, direction, tangent0))
     with_monitor(start)
-    points = [start]
-    sps = []
-    ds = opts.ds
-    tests_prev = [_safe_test(e, start.view(n)) for e in evs]
-    last_fail = None
+    return _march(problem, opts, start, _all_events(opts, events), stop, with_monitor)
 
+
+def _monitored(monitor: Optional[Callable], n: int) -> Callable:
+    """The function that stores ``monitor``'s values on a point (none without one)."""
+    def with_monitor(c):
+        if monitor is not None:
+            m = monitor(c.z[:n], float(c.z[n]))
+            c.monitor = m if isinstance(m, Mapping) else dict(m)
+        return c
+    return with_monitor
+
+
+def _march(problem, opts, start, evs, stop, with_monitor) -> Branch:
+    """The predictor-corrector steps from the corrected ``start`` until an end: the point
+    limit, a step-size collapse, the parameter range, the ``stop`` rule or a closed loop;
+    the events ``evs`` tested and located on every accepted step."""
+    n = problem.n_unknowns
+    points, sps, ds, last_fail = [start], [], opts.ds, None
+    tests_prev = [_safe_test(e, start.view(n)) for e in evs]
     located_point, locate = _locators(problem, opts, with_monitor)
+
+    def finish(completed, reason, end, stop_kinds=()):
+        return _branch(problem, opts, points, sps, completed, reason, end, stop_kinds)
 
     while True:
         a = points[-1]
         if len(points) >= opts.max_points:
-            return finish(points, sps, False, f"maximum number of points ({opts.max_points}) reached "
+            return finish(False, f"maximum number of points ({opts.max_points}) reached "
                           f"at {problem.display(a.z[n])}", End.MAX_POINTS)
         b, fail = _step(problem, a, ds, opts)
         if fail:
             last_fail = fail
             ds *= opts.shrink
             if ds < opts.ds_min:
-                return finish(points, sps, False,
-                              f"step-size collapse at {problem.display(a.z[n])} "
+                return finish(False, f"step-size collapse at {problem.display(a.z[n])} "
                               f"(ds < {opts.ds_min:g}; last failure: {last_fail})", End.STEP_COLLAPSE)
             continue
         with_monitor(b)
-        vb = b.view(n)
-        # parameter range: locate the boundary and end there
-        pb = b.z[n]
-        bound = opts.p_max if pb > opts.p_max else (opts.p_min if pb < opts.p_min else None)
+        bound = _bound_crossed(b.z[n], opts)
         if bound is not None:
+            # parameter range: locate the boundary and end there
             end = _on_bound(problem, a, b, bound, opts, with_monitor)
             _events_between(evs, a, end, tests_prev, n, opts, locate, ds_hint=None, sps=sps,
                             idx=len(points) - 1, located_point=located_point)
             points.append(end)
-            return finish(points, sps, True,
-                          f"left the parameter range at {problem.display(end.z[n])}", End.PARAMETER_RANGE)
-        verdict = _verdict(stop(vb)) if stop is not None else None
+            return finish(True, f"left the parameter range at {problem.display(end.z[n])}", End.PARAMETER_RANGE)
+        verdict = _verdict(stop(b.view(n))) if stop is not None else None
         tests_prev = _events_between(evs, a, b, tests_prev, n, opts, locate, ds_hint=ds, sps=sps,
                                      idx=len(points) - 1, located_point=located_point,
                                      only=None if verdict is None else verdict.locate)
         points.append(b)
         if verdict is not None:
-            return finish(points, sps, verdict.completed, verdict.reason, End.STOP_RULE,
+            return finish(verdict.completed, verdict.reason, End.STOP_RULE,
                           () if verdict.kind is None else (verdict.kind,))
         if (opts.closed_loop_tol is not None and len(points) > opts.closed_loop_min_points
                 and np.linalg.norm(b.z - points[0].z) < opts.closed_loop_tol):
-            return finish(points, sps, True, "closed loop: returned to the first point", End.CLOSED_LOOP)
+            return finish(True, "closed loop: returned to the first point", End.CLOSED_LOOP)
         ds = _next_step(ds, b.iterations, opts)
+
+
+def _bound_crossed(p: float, opts) -> Optional[float]:
+    """The end of the parameter range that ``p`` lies beyond, or None."""
+    return opts.p_max if p > opts.p_max else (opts.p_min if p < opts.p_min else None)
 
 
 def _first_direction(n: int, direction: int, tangent0) -> np.ndarray:
