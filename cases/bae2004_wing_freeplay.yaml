@@ -17,6 +17,8 @@
 #     Fig. 5 minima    about 30 m/s, 20 Hz;  fitted 31.2 m/s, 15.6 Hz (the frequency is
 #                      locked to the first bending mode: docs/structure.md)
 #                      about 125 m/s, 60 Hz; fitted 121.0 m/s, 55.0 Hz
+#                      (the fit's refined search in K; the flutter stage's 60-point sweep,
+#                      docs/validation.md: 31.42 m/s, 15.65 Hz and 120.7 m/s, 54.82 Hz)
 name: bae2004_wing_freeplay
 model: wing
 structure:
