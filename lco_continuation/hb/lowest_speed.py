@@ -93,7 +93,11 @@ def _continuation_folds(branch) -> list:
     """The speeds of the folds the branch's own continuation located: the balance's on a
     balance branch (IPOPT solves the balance; the exact orbits' folds beside them are
     reported apart), the exact orbits' on an exact branch."""
-    source = "exact" if branch.method == "exact" else "harmonic_balance"
+    return _folds(branch, "exact" if branch.method == "exact" else "harmonic_balance")
+
+
+def _folds(branch, source: str) -> list:
+    """The speeds of the branch's folds located by ``source`` (harmonic_balance or exact)."""
     return [sp["speed"] for sp in branch.special_points
             if sp["type"] == "fold" and sp.get("source", "harmonic_balance") == source]
 
@@ -104,7 +108,7 @@ def _on_branch(model, hinge, branch, bounds, amplitude_max) -> dict:
     d = {"branch": branch.id}
     d.update(lowest_lco_speed_on_branch(model, hinge, branch, bounds, amplitude_max).summary())
     folds = _continuation_folds(branch)
-    exact = [sp["speed"] for sp in branch.special_points if sp["type"] == "fold" and sp.get("source") == "exact"]
+    exact = _folds(branch, "exact")
     d["continuation_fold"] = min(folds) if folds else None
     d["exact_fold"] = min(exact) if exact else None
     d["continuation_lowest_point"] = float(np.min(branch.speed))

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -251,6 +251,18 @@ _ENDS = {End.PARAMETER_RANGE: BranchEnd.PARAMETER_RANGE, End.MAX_POINTS: BranchE
          End.CLOSED_LOOP: BranchEnd.CLOSED_LOOP}
 
 
+class _Pieces(list):
+    """The pieces of one direction, each added to ``own`` (KnownOrbits) as it is kept."""
+
+    def __init__(self, own: KnownOrbits):
+        super().__init__()
+        self.own = own
+
+    def keep(self, piece) -> None:
+        self.append(piece)
+        self.own.add([m["orbit"] for m in piece.points])
+
+
 @dataclass
 class _Piece:
     problem: SwitchingProblem
@@ -431,11 +443,12 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
     piece after a sequence change starts with the grazing orbit in its own unknowns,
     and the piece before it ends with that orbit, so that every parameter value
     between two pieces is bracketed by one. Each piece's orbits are added to ``own``
-    (the branch's pieces so far) as it ends, for the pieces after it."""
+    (the branch's pieces so far) as it ends, for the pieces after it and the other
+    direction."""
     own = own if own is not None else KnownOrbits(rotations=True)
     u0, p0 = problem.pack(orbit.x0, orbit.durations, orbit.value)
     tangent0, head = None, []
-    pieces: List[_Piece] = []
+    pieces = _Pieces(own)
     for _ in range(opts.max_changes + 1):
         watch = _Watch()
         br = continuation(problem.continuation_problem(), u0, p0, _continuation_options(opts, problem),
@@ -446,7 +459,7 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         pts = head + [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
         change = watch.change
         if change is None or change[0] in ("amplitude", "joined", "closed"):
-            pieces.append(_Piece(problem, pts, _specials(br)))
+            pieces.keep(_Piece(problem, pts, _specials(br)))
             if change is None:
                 return pieces, (_ENDS.get(br.end, BranchEnd.STEP_COLLAPSE), br.reason)
             if change[0] == "amplitude":
@@ -467,12 +480,11 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
             before = dict(pts[-1], margin_at=(change[1], change[2], change[3]))
         sps = _specials(br)
         if change[0] == "uncertified" or before is None:
-            pieces.append(_Piece(problem, pts, sps))
+            pieces.keep(_Piece(problem, pts, sps))
             return pieces, (BranchEnd.NOT_CERTIFIED, f"{br.reason} at {problem.family.parameter} = "
                             f"{after['orbit'].value:.6g} (segment {after['uncertified_segment']} of "
                             f"{after['orbit'].sequence})")
-        pieces.append(_Piece(problem, pts + [before], sps))
-        own.add([m["orbit"] for m in pieces[-1].points])
+        pieces.keep(_Piece(problem, pts + [before], sps))
         if change[0] == "split":
             nxt = _split_start(problem, before, after, change)
         else:
@@ -520,8 +532,6 @@ def trace_orbits(problem: SwitchingProblem, orbit: SwitchingOrbit, options: Exac
     (:attr:`BranchEnd.CLOSED_LOOP`)."""
     index, own = KnownOrbits(known), KnownOrbits(rotations=True)
     down, end_down = _trace_direction(problem, orbit, -1, options, index, own)
-    if down:
-        own.add([m["orbit"] for m in down[-1].points])
     up, end_up = _trace_direction(problem, orbit, +1, options, index, own)
     rows, problems, sps = [], [], []
     for i, pc in enumerate(reversed(down)):

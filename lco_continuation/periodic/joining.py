@@ -77,7 +77,7 @@ class KnownOrbits:
 
 def _shifts(sequence, target) -> list:
     """The shifts that start ``sequence`` at another switch and give ``target``."""
-    if sequence.m != target.m or sequence.mirror != target.mirror or sequence.n_regions != target.n_regions:
+    if sequence.m != target.m:
         return []
     laps = 2 if sequence.mirror else 1
     return [k for k in range(laps * sequence.m) if sequence.rotated(k) == target]

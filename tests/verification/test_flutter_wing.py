@@ -261,3 +261,13 @@ def test_fig5_minimum_flutter_frequency(fig5_minima, which):
     each within 10 %."""
     _, _, ref = FIG5_MINIMA[which]
     assert fig5_minima[which].frequency_hz == pytest.approx(ref, rel=0.10)
+
+
+def test_fig5_first_minimum_frequency_is_locked_to_first_bending(wing, fig5_minima):
+    """The reason the first minimum's frequency is a strict xfail above: it is the first
+    bending mode's, 0.980-0.983 of it in every fit of the family (docs/structure.md), so
+    that no planform holding Table 1's first bending reaches the study's 20 Hz."""
+    _, _, res, _ = wing
+    f_bending = res["modes"]["frequencies_hz"][0]
+    assert 0.975 < fig5_minima[0].frequency_hz / f_bending < 0.99, (fig5_minima[0].frequency_hz, f_bending)
+    assert 20.0 / f_bending > 1.2          # the study's 20 Hz lies far above it
