@@ -97,6 +97,10 @@ class RFA(Section):
     k_max: Optional[PositiveFloat] = Field(
         None, description="fit the tabulated k up to this value; default the last entry of aero.reduced_frequencies "
         "(the flutter range; the table above it, aero.k_table: model, is the flutter stage's validity check)")
+    max_lag_root: float = Field(
+        10.0, ge=0.01, le=100.0, description="optimize_lags: the lag roots' magnitudes at most this multiple of the "
+        "largest fitted k (rfa.k_max); near the table's end (about 1.7, the default spread's) the fit's extrapolation "
+        "above the table is its polynomial part's, which dissipative bounds (docs/linear.md)")
 
     @model_validator(mode="after")
     def _roots(self):

@@ -224,8 +224,7 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
         record.append({"harmonics": int(H), "branch_error": err if np.isfinite(err) else None,
                        "points": len(cand), "exact_orbits": int(np.sum(cand.has_exact_orbit)),
                        "completed": bool(cand.completed)})
-        log(f"{cand.family}: H = {H}, theta_peak of the balance within {err:.2%} of the "
-            f"exact orbits' over {int(np.sum(cand.has_exact_orbit))} of {len(cand)} points"
+        log(f"{cand.family}: H = {H}, {_error_text(err, cand)}"
             + ("" if cand.completed else f" ({cand.status})"))
         cands.append((err if np.isfinite(err) else -1.0, cand))
         if not np.isfinite(err) or (err <= branch_tol and cand.completed) or _stalled(cands):
@@ -235,6 +234,14 @@ def _converged_family(model, hinge, speeds, fam, out, options, log, ladder=HARMO
     lco = chosen_harmonics(cands, branch_tol)
     object.__setattr__(lco, "harmonic_convergence", tuple(record))
     return lco
+
+
+def _error_text(err: float, branch: LCOBranch) -> str:
+    """The balance's error against the exact orbits, as the progress line says it."""
+    n, total = int(np.sum(branch.has_exact_orbit)), len(branch)
+    if not np.isfinite(err):
+        return f"no exact orbit at the balance's own speed to compare with ({n} of {total} points have one)"
+    return f"theta_peak of the balance within {err:.2%} of the exact orbits' over {n} of {total} points"
 
 
 def _stalled(candidates) -> bool:

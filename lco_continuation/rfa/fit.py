@@ -239,12 +239,13 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
                   balance_rounds: int = 0, dissipative: bool = False,
                   optimize_iterations: int = 1500, max_iter: int = 1000,
                   tol: float = 1e-6, normalization: str = "element",
-                  note=lambda text: None) -> RFAModel:
+                  max_lag_root: float = 10.0, note=lambda text: None) -> RFAModel:
     """Karpel's minimum-state approximation with ``n_lags`` lag states (module
     docstring). Roots ``lag_roots`` (negative, dimensionless) or the default spread;
     ``optimize_lags`` then optimizes them jointly with D, E by IPOPT
     (:func:`lco_continuation.rfa.optimize.optimize_lag_roots`, at most
-    ``optimize_iterations``). The start is Roger's fit with the same roots, each root's
+    ``optimize_iterations``), their magnitudes at most ``max_lag_root`` times the
+    table's largest k. The start is Roger's fit with the same roots, each root's
     matrix reduced to its leading rank-one part (SVD).
 
     ``dissipative`` keeps the symmetric part of P2 negative semidefinite, so that far
@@ -282,7 +283,8 @@ def minimum_state(k, Q, n_lags: int = 4, lag_roots: Optional[Sequence[float]] = 
                                 f"(relative cost change still above {tol:g})"))
     if optimize_lags:
         note(f"IPOPT on the lag roots (at most {optimize_iterations} iterations)")
-        fit = _with_optimized_roots(prob, fit, optimize_iterations, dissipative, max_iter, tol, note)
+        fit = _with_optimized_roots(prob, fit, optimize_iterations, dissipative, max_iter, tol, note,
+                                    max_lag_root)
     elif dissipative and np.linalg.eigvalsh(0.5 * (fit.P2 + fit.P2.T)).max() > 0:
         fit = _with_dissipative_P2(prob, fit, max_iter, tol)
     if dissipative:
@@ -338,13 +340,13 @@ class _Fit:
 
 
 def _with_optimized_roots(prob: _Problem, fit: _Fit, iterations: int, dissipative: bool,
-                          max_iter: int, tol: float, note) -> _Fit:
+                          max_iter: int, tol: float, note, max_root: float = 10.0) -> _Fit:
     """IPOPT on the roots jointly with D, E (:func:`~.optimize.optimize_lag_roots`), then
     the alternating least squares polishing at the optimized roots, kept if it lowers the
     error (always, with ``dissipative``: IPOPT's P2 is the dissipative one)."""
     from .optimize import optimize_lag_roots
     res = optimize_lag_roots(prob, fit.R, fit.P1, fit.P2, fit.D, fit.E, max_iter=iterations,
-                             dissipative=dissipative)
+                             dissipative=dissipative, max_root=max_root)
     if not (dissipative or res.cost < fit.history[-1]):
         return replace(fit, status=res.status,
                        message=fit.message + f"; IPOPT ({res.status}) did not lower the error, roots kept")
@@ -399,6 +401,7 @@ class RFAOptions:
     exact_k: Optional[float] = None
     weights: Optional[Tuple[float, ...]] = None
     normalization: str = "element"
+    max_lag_root: float = 10.0
 
     def __post_init__(self):
         if self.method not in ("minimum_state", "roger"):
@@ -416,4 +419,4 @@ def fit_rfa(k, Q, options: RFAOptions = RFAOptions(), note=lambda text: None) ->
                          exact_k=o.exact_k, weights=o.weights, optimize_lags=o.optimize_lags,
                          balance_rounds=o.balance_rounds, dissipative=o.dissipative,
                          optimize_iterations=o.optimize_iterations,
-                         normalization=o.normalization, note=note)
+                         normalization=o.normalization, max_lag_root=o.max_lag_root, note=note)

@@ -46,11 +46,18 @@ def dissipative_projection(P2: np.ndarray) -> np.ndarray:
 
 
 def optimize_lag_roots(prob, R0, P1, P2, D, E, max_iter: int = 1500, min_ratio: float = 1.1,
-                       regularization: float = 1e-9, dissipative: bool = False) -> LagOptimization:
+                       regularization: float = 1e-9, dissipative: bool = False,
+                       max_root: float = 10.0) -> LagOptimization:
     """IPOPT on the reduced problem (module docstring) from roots ``R0`` and the fitted
     P1, P2, D, E; ``prob`` is a :class:`lco_continuation.rfa.fit._Problem`. A penalty
     ``regularization`` x (cost at the start) x (|D|^2 + |E|^2) / (|D0|^2 + |E0|^2)
     balances the scaling freedom D S, S^-1 E without changing the fit.
+
+    ``max_root`` bounds the roots' magnitudes, as a multiple of the table's largest k
+    (the default 10 leaves the roots free where a lag still differs from a constant or
+    a p term; a bound near the table's end keeps every lag's transition inside or just
+    beyond the fitted k, so that the fit's behaviour above them is its polynomial
+    part's).
 
     ``dissipative`` (not with an exact second k): P2 is not eliminated but
     parameterized as P2 = (T - T^T) - L L^T (T strictly lower, L lower triangular), so
@@ -79,7 +86,7 @@ def optimize_lag_roots(prob, R0, P1, P2, D, E, max_iter: int = 1500, min_ratio: 
     solver = ca.nlpsol("rfa_lags", "ipopt", nlp,
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                         "ipopt.max_iter": max_iter, "ipopt.tol": 1e-10})
-    args = _start_and_bounds(R0, D, E, x_extra0, float(prob.k.max()))
+    args = _start_and_bounds(R0, D, E, x_extra0, float(prob.k.max()), max_root)
     if m > 1:
         args.update(lbg=np.log(min_ratio), ubg=np.inf)
     sol = solver(**args)
@@ -163,10 +170,10 @@ def _weighted_cost(prob, lags, vP1, vP2):
     return J
 
 
-def _start_and_bounds(R0, D, E, x_extra0, kmax: float) -> dict:
+def _start_and_bounds(R0, D, E, x_extra0, kmax: float, max_root: float = 10.0) -> dict:
     """IPOPT's start (roots ordered by increasing |R|, D and E with them; the added
-    unknowns' start values) and bounds: roots between 1e-3 k_max and 10 k_max (beyond,
-    a lag is a constant or a p term), the rest free."""
+    unknowns' start values) and bounds: |roots| between 1e-3 k_max and ``max_root``
+    k_max (beyond 10 k_max a lag is a constant or a p term), the rest free."""
     m = D.shape[1]
     order = np.argsort(-np.asarray(R0, float))           # increasing |R|
     R0 = np.asarray(R0, float)[order]
@@ -175,6 +182,6 @@ def _start_and_bounds(R0, D, E, x_extra0, kmax: float) -> dict:
     lbx = np.full(x0.size, -np.inf)
     ubx = np.full(x0.size, np.inf)
     lbx[:m] = np.log(1e-3 * kmax)
-    ubx[:m] = np.log(10.0 * kmax)
+    ubx[:m] = np.log(max_root * kmax)
     x0[:m] = np.clip(x0[:m], lbx[:m], ubx[:m])
     return {"x0": x0, "lbx": lbx, "ubx": ubx}

@@ -49,6 +49,11 @@ def _log_validity(ctx, validity) -> None:
     for w in validity["windows"]:
         warn = "warning: " if w["kind"] != "unstable_on_table_only" else ""
         ctx.log(f"[flutter] {warn}{window_text(w, resolved_k, spoiled)}")
+    rfa = ctx.case.rfa
+    if validity["invalid_speeds"] and rfa.method == "minimum_state" and rfa.max_lag_root > 2.0:
+        ctx.log(f"[flutter] where the model alone is unstable, its rational approximation extrapolates "
+                f"above the fitted reduced frequencies: rfa.max_lag_root about 1.7 (the case: "
+                f"{rfa.max_lag_root:g}) keeps the lag roots near the table's end (docs/linear.md)")
     if not validity["windows"]:
         ctx.log(f"[flutter] validity: the state-space model's eigenvalues agree in stability with "
                 f"p-k on the table at every speed ({validity['pairs_compared']} pairs)")

@@ -16,4 +16,4 @@ def rfa_options(spec) -> RFAOptions:
                       optimize_iterations=spec.optimize_iterations,
                       balance_rounds=spec.balance_rounds, dissipative=spec.dissipative,
                       exact_k=spec.exact_k, weights=_tuple(spec.weights),
-                      normalization=spec.normalization)
+                      normalization=spec.normalization, max_lag_root=spec.max_lag_root)

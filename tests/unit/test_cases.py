@@ -30,6 +30,7 @@ def test_valid_wing_defaults():
     (lambda d: d.update(simulate=[{"speed": 100.0, "duration": 1.0}]), "simulate.0.theta0_over_delta"),
     (lambda d: d.update(aero={"richardson": {"refinement": 1}}), "aero.richardson.refinement"),
     (lambda d: d.update(aero={"richardson": {"order": 0}}), "aero.richardson.order"),
+    (lambda d: d.update(rfa={"max_lag_root": 0.0}), "rfa.max_lag_root"),
 ])
 def test_errors_name_the_key_path(edit, path):
     d = _wing()
@@ -37,6 +38,14 @@ def test_errors_name_the_key_path(edit, path):
     with pytest.raises(CaseError) as e:
         parse_case(d)
     assert path in str(e.value)
+
+
+def test_rfa_max_lag_root_reaches_the_fit():
+    from lco_continuation.stages.options import rfa_options
+    assert rfa_options(parse_case(_wing()).rfa).max_lag_root == 10.0
+    d = _wing()
+    d["rfa"] = {"max_lag_root": 1.7}
+    assert rfa_options(parse_case(d).rfa).max_lag_root == 1.7
 
 
 def test_yaml12_floats_and_no_infinity(tmp_path):

@@ -82,3 +82,18 @@ def test_the_lowest_frequency_family_starts_first_and_carries_the_branches_decid
     # the second waits for the first (one mode, overlapping speeds); the others start at once
     assert ex.sent == [(1, 0), (4, 0), (3, 0), (2, 1)]
     assert decided == [1, 2, 3, 4]
+
+
+def test_progress_line_without_exact_orbits_says_so():
+    """A branch with no exact orbit at the balance's own speed has no error to print: the
+    line says so, not 'within nan%'."""
+    class Branch:
+        has_exact_orbit = np.array([False, False, False])
+
+        def __len__(self):
+            return 3
+    text = families._error_text(float("nan"), Branch())
+    assert "nan" not in text and "0 of 3 points" in text
+    Branch.has_exact_orbit = np.array([True, True, False])
+    assert families._error_text(0.0123, Branch()) == (
+        "theta_peak of the balance within 1.23% of the exact orbits' over 2 of 3 points")

@@ -77,6 +77,20 @@ def test_optimized_lags_find_the_true_roots():
     assert plain.summary()["lag_optimization_status"] is None
 
 
+def test_max_lag_root_bounds_the_optimized_roots():
+    """A 2-lag minimum-state function with a root at -2.0 (1.43 k_max): the default
+    bound (10 k_max) recovers it (1e-4 relative); with ``max_lag_root`` 1.0 every
+    optimized root stays within k_max, and the fit is then no longer exact."""
+    P1, P2, P3, D, E, _ = _known_minimum_state(m=2)
+    R = np.array([-0.3, -2.0])
+    Q = rational_gaf(1j * K_TAB, P1, P2, P3, D, E, R)
+    free = minimum_state(K_TAB, Q, 2, optimize_lags=True)
+    capped = minimum_state(K_TAB, Q, 2, optimize_lags=True, max_lag_root=1.0)
+    assert np.sort(free.R) == pytest.approx(np.sort(R), rel=1e-4)
+    assert np.max(np.abs(capped.R)) <= 1.0 * K_TAB.max() * (1 + 1e-8)
+    assert capped.max_error > 1e-4
+
+
 def test_minimum_state_beats_roger_at_equal_state_count(section_Q):
     """Karpel's point: with the same number of aerodynamic states (n x 2 = 6 here) the
     minimum-state fit is more accurate than Roger's, with roots spread the same way."""
