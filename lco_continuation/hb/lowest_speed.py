@@ -1,7 +1,8 @@
 """The lowest LCO speed of a model with a free-play hinge, three independent ways:
 
 - per branch, IPOPT minimising the speed subject to the harmonic-balance equations,
-  seeded at the branch's slowest point (:func:`~.optimize.lowest_lco_speed_on_branch`),
+  seeded at the branch's lowest located fold or its slowest point
+  (:func:`~.optimize.lowest_lco_speed_on_branch`),
   bounded to the branch's side of the speed windows where the model is not valid (a
   branch of exact orbits alone: its lowest point, a located fold or a bound);
 - the continuation: the lowest located fold, and the lowest point of any branch;

@@ -15,9 +15,11 @@ theta1 < delta (the reference wing's LCO 1: theta1 = delta at 103 m/s with theta
 is limited-memory BFGS, and where that does not succeed CasADi's finite differences of
 the analytic Jacobian. IPOPT is a local method: seeded far from the fold (e.g. at a
 coarse describing-function point) it may step across the fold into the region without
-solutions, so it is seeded from the slowest point of a traced branch
-(:func:`lowest_lco_speed_on_branch`) with a small initial barrier parameter (so that it
-stays there rather than first moving into the interior). On the one-dimensional
+solutions, so it is seeded on a traced branch (:func:`lowest_lco_speed_on_branch`: at
+its lowest located fold, else its slowest point) with a small initial barrier parameter
+(so that it stays there rather than first moving into the interior). Seeded at the
+fold, IPOPT checks that the continuation's fold is a local minimum of U on the balance
+(it would move on to a lower point or a bound); it does not find the fold by itself. On the one-dimensional
 solution curve a local minimum of U is either a fold (the LCO onset speed of that
 family: dU/ds = 0, the turning point that continuation locates) or the grazing end
 (theta_peak = delta: the branch is born at the in-gap flutter speed with U increasing
@@ -153,8 +155,9 @@ def lowest_lco_speed(model, hinge, seed: Sequence[float], harmonics: int = 9,
     with limited-memory BFGS first (at most ``max_iter`` iterations), then where that
     fails with the finite-difference Hessian (at most ``max_iter_exact_hessian``
     iterations: a bound on the work, not on the time, so that the result does not depend
-    on the machine's load; on the reference wing's branches it converged within 10 where
-    it converged). The seed (the one-harmonic orbit of that amplitude, or theta's
+    on the machine's load; about 2 s per iteration at H = 51-63 on the reference wing).
+    A minimum is accepted with IPOPT's tolerance or its acceptable level, and the
+    balance's residual within :func:`_feasible`'s. The seed (the one-harmonic orbit of that amplitude, or theta's
     ``coefficients`` q if given, e.g. a point of a traced branch) is first corrected to
     a harmonic-balance solution at its amplitude."""
     A, w, U = (float(x) for x in seed)
@@ -226,16 +229,33 @@ def _minimise_speed(hb, z0, lbx, ubx, tol, max_iter, max_iter_exact_hessian):
         sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         st = solver.stats()
         iterations += int(st.get("iter_count", 0))
+        status = str(st.get("return_status", ""))
         z = np.array(sol["x"]).ravel()
         u, p = z[:-1], z[-1]
-        status = str(st.get("return_status", ""))
-        viol = float(np.max(np.abs(hb.residual_and_jacobian(u, p)[0])))
         # at an active bound with a kinked residual (grazing) IPOPT may end on "search
         # direction too small": a feasible point it cannot improve
-        success = status in _ACCEPTED and viol <= 1e-8
+        success = status in _ACCEPTED and _feasible(hb, u, p)
         if success:
             break
     return u, p, success, status, iterations
+
+
+def _feasible(hb, u, p) -> bool:
+    """The balance's scaled residual at most 1e-8 of the unknowns' size (at least 1):
+    the residual's round-off grows with the amplitude (on the reference wing's
+    flutter-mode family at theta1 = 20 delta, Newton stalls at 9e-8 and IPOPT ends at
+    2-5e-8)."""
+    viol = float(np.max(np.abs(hb.residual_and_jacobian(u, p)[0])))
+    return viol <= 1e-8 * max(1.0, float(np.max(np.abs(u))))
+    con = np.zeros(z.size)
+    con[1] = 1.0
+    uc, pc, ok, _, _ = correct(hb.continuation_problem(), u, p,
+                               ContinuationOptions(newton_max_iter=5, newton_tol=1e-10), constraint=con)
+    zc = np.append(uc, pc)
+    inside = np.all(zc >= lbx - 1e-12) and np.all(zc <= ubx + 1e-12) and hb.theta_peak(uc) >= hb.theta_scale * (1 - 1e-9)
+    if ok and inside and abs(pc - p) <= 1e-8 * abs(p):
+        return uc, pc, float(np.max(np.abs(hb.residual_and_jacobian(uc, pc)[0])))
+    return u, p, viol
 
 
 def _active_bound(model, hb, u, p, lbx, ubx, amplitude_max, success, status):
@@ -258,18 +278,33 @@ def _active_bound(model, hb, u, p, lbx, ubx, amplitude_max, success, status):
 
 def lowest_lco_speed_on_branch(model, hinge, branch, speed_range=(0.0, np.inf),
                                amplitude_max: float = 20.0) -> LowestSpeedResult:
-    """:func:`lowest_lco_speed` seeded at the slowest point of a traced harmonic-balance
-    branch (:class:`~lco_continuation.hb.tracing.LCOBranch`; its harmonics, its
-    coefficients there)."""
+    """:func:`lowest_lco_speed` seeded on a traced harmonic-balance branch
+    (:class:`~lco_continuation.hb.tracing.LCOBranch`; its harmonics, its coefficients
+    there) at its lowest located fold where that lies at or below the branch's slowest
+    point, else at that point (:func:`_branch_seed`)."""
+    H = branch.harmonics
+    theta1, w, U, q = _branch_seed(branch)
+    return lowest_lco_speed(model, hinge, (theta1, w, U), H, speed_range, amplitude_max, coefficients=q)
+
+
+def _branch_seed(branch):
+    """(theta1 rad, omega rad/s, speed m/s, theta's coefficients q rad) of the seed on
+    ``branch``: the lowest fold its continuation located among its points, if not above
+    its slowest point (seeded there, IPOPT's limited-memory BFGS converges in tens of
+    iterations; from the slowest point beside it, 0.2 % above on the reference wing's
+    LCO 1 at H = 63, it did not in 300), else the slowest point."""
     cb = branch.continuation
     ci = branch.continuation_index
     j = int(np.argmin(branch.speed))
     k = int(ci[j]) if ci is not None else j
-    H = branch.harmonics
+    u, w, U = cb.u[k], float(cb.monitor["omega"][k]), float(cb.monitor["speed"][k])
+    own = set(int(i) for i in (ci if ci is not None else range(len(cb.p))))
+    folds = [sp for sp in cb.special_points if sp.type == "fold" and sp.located
+             and {sp.index, sp.index + 1} <= own and float(sp.monitor["speed"]) <= U]
+    if folds:
+        sp = min(folds, key=lambda f: float(f.monitor["speed"]))
+        u, w, U = sp.u, float(sp.monitor["omega"]), float(sp.monitor["speed"])
     delta = branch.freeplay
-    q = np.zeros(2 * H + 1)
-    q[np.array([i for i in range(q.size) if i != 2])] = cb.u[k][:-1] * delta
-    w = float(cb.monitor["omega"][k])
-    U = float(cb.monitor["speed"][k])
-    return lowest_lco_speed(model, hinge, (branch.theta1[j], w, U), H, speed_range, amplitude_max,
-                            coefficients=q)
+    q = np.zeros(2 * branch.harmonics + 1)
+    q[np.array([i for i in range(q.size) if i != 2])] = u[:-1] * delta
+    return float(np.hypot(q[1], q[2])), w, U, q
