@@ -51,6 +51,20 @@ Targets (``--targets``):
 mode changes index (from the fictitious-mass basis, structure.sweep), 0.3 log(K_s / K_s,study)
 with the study's 20 and 300 N m/rad (Fig. 4). ``--table1-band LOGBAND`` adds a steep
 penalty (weight 10) on Table-1 frequencies outside |log(f / target)| <= LOGBAND.
+``--switch-weight W`` sets the switch residuals' weight (0: left out of the fit, also
+with ``--targets all``; the report still prints them).
+
+``--lco-targets`` adds, with any target set, the study's LCO frequencies at 160 m/s
+(LCO 1 20.0 Hz, LCO 2 60.9 Hz; the study's Figs. 6-13) through linear proxies (the describing-function
+link: an LCO sits where its equivalent stiffness K_eq(A) meets the neutral-stability
+boundary): the zero-damping crossings in K_theta of the p-k roots at the fixed speed
+160 m/s (:func:`fixed_speed_crossings`: pk_flutter over the single speed from each of the
+four lowest in-vacuo modes, on 90 log-spaced K in [1, 800] N m/rad, each sign change
+refined by Brent's method in log K). LCO 1 is the lowest restabilizing (K rising)
+crossing below K = 30 with 12-30 Hz, LCO 2 the highest restabilizing crossing in K
+30-600 with 35-75 Hz, the hump mode's end (:func:`select_lco`, :data:`LCO_WINDOWS`).
+Residuals ``LCO_WEIGHT`` (0.6: tolerance 5 % against 3 %) x log(f / f_study); a missing
+crossing counts as log 2 (finite). The report prints the proxies with any options.
 
 Fine-grid correction (``--fine-grid NC NCS NS --rounds N``, or ``--fine-grid richardson``:
 the case's grid with ``aero.richardson``, the GAF extrapolated from it and its nested
@@ -84,10 +98,11 @@ K_theta = 1000 N m/rad as confirmation (``--no-verify`` skips it). Usage::
         [--family classic|wide|mass] [--case cases/bae2004_wing_freeplay.yaml]
         [--mesh CHORDWISE SPANWISE] [--grid NC NCS NS] [--fine-grid NC NCS NS --rounds N]
         [--division frozen|library] [--table1-band LOGBAND] [--no-fig5]
-        [--no-flutter-weight W] [--max-nfev N] [--write-case PATH] [--json PATH] [--no-verify]
+        [--no-flutter-weight W] [--switch-weight W] [--lco-targets] [--max-nfev N]
+        [--write-case PATH] [--json PATH] [--no-verify]
 
-prints the fitted parameters as case-file YAML, the frequencies, the flutter and (``all``)
-the Fig. 5 minima; ``--write-case`` writes the case file with the fitted parameters.
+prints the fitted parameters as case-file YAML, the frequencies, the flutter, (``all``)
+the Fig. 5 minima and the LCO proxies; ``--write-case`` writes the case file with the fitted parameters.
 """
 from __future__ import annotations
 
@@ -103,7 +118,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-from scipy.optimize import least_squares, minimize_scalar  # noqa: E402
+from scipy.optimize import brentq, least_squares, minimize_scalar  # noqa: E402
 
 import lco_continuation.aero.panels as _panels  # noqa: E402
 import lco_continuation.structure.mesh as _mesh  # noqa: E402
@@ -148,6 +163,19 @@ MINIMUM_TOL, MINIMUM_SWEEP, MINIMUM_XATOL = 1e-2, 5, 0.01
 #: Fig. 5's no-flutter bands (m/s) and the weight of a flutter speed inside one
 NO_FLUTTER_BANDS = ((75.0, 125.0), (175.0, 185.0))
 BAND_WEIGHT_FLUTTER = 1.0
+#: the study's LCO frequencies at LCO_SPEED m/s (LCO 1, LCO 2; its Figs. 6-13) and their
+#: weight: tolerance 5 % against 3 % for Table 1 (weight 1), as MINIMUM_WEIGHT is 3 / 10
+LCO_SPEED, LCO_HZ = 160.0, (20.0, 60.9)
+LCO_WEIGHT = 0.6
+#: the describing-function proxies: zero-damping crossings in K_theta of the p-k roots at
+#: LCO_SPEED continued from the lowest LCO_MODES in-vacuo modes, on the log-spaced
+#: LCO_STIFFNESSES; the restabilizing (K rising) crossing of each window (K low, K high,
+#: f low Hz, f high Hz): LCO 1 the lowest-K one (bending-flapping), LCO 2 the highest-K
+#: one (the hump mode's end); a missing crossing counts as the log error LCO_MISSING
+LCO_STIFFNESSES = np.geomspace(1.0, 800.0, 90)
+LCO_MODES = 4
+LCO_WINDOWS = ((0.0, 30.0, 12.0, 30.0), (30.0, 600.0, 35.0, 75.0))
+LCO_MISSING = math.log(2.0)
 
 #: parameter -> (classic start of the Table-1 fit, classic bounds, wide bounds)
 PARAMETERS = {
@@ -363,12 +391,74 @@ def band_depths(memo):
     return np.array(out)
 
 
+def fixed_speed_roots(model, K, U=LCO_SPEED, n_modes=LCO_MODES):
+    """(damping Re s 1/s, frequency Hz) of the p-k roots at speed ``U`` and K_theta = ``K``
+    continued from the lowest ``n_modes`` in-vacuo modes (pk_flutter over the single
+    speed ``U``: each root iterated from its in-vacuo mode); NaN where not converged."""
+    pk = pk_flutter(model, K, [U])
+    s, ok = pk.s[:n_modes, 0], pk.valid[:n_modes, 0]
+    return np.where(ok, s.real, np.nan), np.where(ok, s.imag / (2 * np.pi), np.nan)
+
+
+def _refined_crossing(model, m, x0, x1, g0, g1, U):
+    """(K, f) of the zero damping of root ``m`` between log K ``x0`` and ``x1`` (damping
+    ``g0``, ``g1`` there) by Brent's method in log K (linear interpolation if a p-k end
+    value changes sign or fails to converge)."""
+    def g(x):
+        d = fixed_speed_roots(model, math.exp(x), U, m + 1)[0][m]
+        return d if np.isfinite(d) else (g0 if abs(x - x0) < abs(x - x1) else g1)
+    try:
+        x = brentq(g, x0, x1, xtol=1e-4)
+    except ValueError:
+        x = x0 + (x1 - x0) * g0 / (g0 - g1)
+    return math.exp(x), float(fixed_speed_roots(model, math.exp(x), U, m + 1)[1][m])
+
+
+def fixed_speed_crossings(model, U=LCO_SPEED, stiffnesses=LCO_STIFFNESSES, n_modes=LCO_MODES):
+    """Zero-damping crossings in K_theta of the p-k roots at speed ``U`` (the
+    describing-function link: an LCO of amplitude A sits where the equivalent stiffness
+    K_eq(A) crosses the neutral boundary): [(K, f Hz, restabilizing as K rises, root)],
+    sorted by K; a crossing seen from two in-vacuo starts (a veering) is kept once."""
+    x = np.log(np.asarray(stiffnesses, float))
+    g, f = np.array([fixed_speed_roots(model, math.exp(v), U, n_modes) for v in x]).transpose(1, 2, 0)
+    out = []
+    for m in range(g.shape[0]):
+        for j in np.flatnonzero(g[m, :-1] * g[m, 1:] < 0):   # NaN compares False
+            K, fz = _refined_crossing(model, m, x[j], x[j + 1], g[m, j], g[m, j + 1], U)
+            out.append((K, fz, bool(g[m, j] > 0), m))
+    out.sort()
+    kept = []
+    for c in out:
+        if not (kept and abs(math.log(c[0] / kept[-1][0])) < 0.02 and abs(c[1] - kept[-1][1]) < 0.5):
+            kept.append(c)
+    return kept
+
+
+def select_lco(crossings):
+    """(LCO 1, LCO 2) proxies of ``crossings`` (:func:`fixed_speed_crossings`): per
+    :data:`LCO_WINDOWS`, the restabilizing crossing inside the window, the lowest-K one
+    for LCO 1, the highest-K one for LCO 2; each (K, f) or None."""
+    out = []
+    for j, (klo, khi, flo, fhi) in enumerate(LCO_WINDOWS):
+        c = [(K, f) for K, f, restab, _ in crossings if restab and klo <= K < khi and flo < f < fhi]
+        out.append((c[0] if j == 0 else c[-1]) if c else None)
+    return tuple(out)
+
+
+def lco_residuals(lco):
+    """LCO_WEIGHT x log(f / f_study) of both proxies ``lco`` ((K, f) or None; a missing
+    one counts as the log error LCO_MISSING, finite, so least_squares keeps going)."""
+    return LCO_WEIGHT * np.array([LCO_MISSING if c is None else math.log(c[1] / f0)
+                                  for c, f0 in zip(lco, LCO_HZ)])
+
+
 class Evaluation:
     """Frequencies (Table 1), p-k flutter (Table 2), switch stiffnesses (Fig. 4) and
-    Fig. 5's minima of one design ``p`` of ``family`` on the aero ``grid``."""
+    Fig. 5's minima of one design ``p`` of ``family`` on the aero ``grid``; with ``lco``
+    the LCO proxies at LCO_SPEED (:func:`fixed_speed_crossings`, :func:`select_lco`)."""
 
     def __init__(self, data, family, p, mesh=None, grid=None, flutter=True, switches=False,
-                 minima=False):
+                 minima=False, lco=False):
         case = case_with(data, family, p, mesh, grid)
         s = build_structure(case.structure)
         self.structure = s
@@ -377,9 +467,9 @@ class Evaluation:
         self.basis = basis
         self.switches = ([bisect_switch(basis, lo, hi, rtol=1e-9) for lo, hi, _ in SWITCH_TARGETS]
                          if switches else None)
-        self.pk = self.minima = None
-        self.memo = {}
-        if flutter or minima:
+        self.pk = self.minima = self.lco = None
+        self.memo, self.lco_crossings = {}, []
+        if flutter or minima or lco:
             self.model = tabulated_model(case, s, basis)
         if flutter:
             self.pk = pk_flutter(self.model, FLUTTER_K, PK_SPEEDS)
@@ -387,6 +477,9 @@ class Evaluation:
         if minima:
             self.minima = [flutter_minimum(self.model, lo, hi, self.memo) for lo, hi, _, _ in MINIMA]
             self.bands = band_depths(self.memo)
+        if lco:
+            self.lco_crossings = fixed_speed_crossings(self.model)
+            self.lco = select_lco(self.lco_crossings)
 
     def minimum_residuals(self):
         """MINIMUM_WEIGHT x log(U / U_study), log(f / f_study) of both minima (no flutter
@@ -399,7 +492,7 @@ class Evaluation:
         return MINIMUM_WEIGHT * np.array(r)
 
     def residuals(self, p, start, family, flutter=True, switches=False, band=None, fig5=False,
-                  no_flutter_weight=BAND_WEIGHT_FLUTTER):
+                  no_flutter_weight=BAND_WEIGHT_FLUTTER, lco=False, switch_weight=SWITCH_WEIGHT):
         """The residual vector; ``self.clipped`` marks its one-sided (max(0, .)) entries."""
         e = np.log(self.frequencies_hz[:4] / TARGET_HZ)
         r = [(e, False)]
@@ -407,7 +500,7 @@ class Evaluation:
             r.append((BAND_WEIGHT * np.maximum(0.0, np.abs(e) - band), True))
         if switches:
             ks = [k or hi * 3 for k, (lo, hi, _) in zip(self.switches, SWITCH_TARGETS)]
-            r.append((SWITCH_WEIGHT * np.log(np.array(ks) / [t for _, _, t in SWITCH_TARGETS]), False))
+            r.append((switch_weight * np.log(np.array(ks) / [t for _, _, t in SWITCH_TARGETS]), False))
         if flutter:
             t = self.target
             if t is None:   # no flutter of the type in range: count it at the range's end
@@ -420,6 +513,8 @@ class Evaluation:
         if fig5:
             r.append((self.minimum_residuals(), False))
             r.append((no_flutter_weight * self.bands, True))
+        if lco:
+            r.append((lco_residuals(self.lco), False))
         r.append((PULL * (p - start) / (family.upper - family.lower), False))
         self.clipped = np.concatenate([np.full(np.size(v), c) for v, c in r])
         return np.concatenate([np.ravel(v) for v, _ in r])
@@ -437,19 +532,23 @@ class Problem:
         self.report_fig5 = args.targets == "all" or args.report_fig5
         self.band = args.table1_band
         self.no_flutter_weight = args.no_flutter_weight
+        self.lco, self.switch_weight = args.lco_targets, args.switch_weight
         self.frozen = (args.division or ("frozen" if args.targets == "all" else "library")) == "frozen"
 
-    def evaluate(self, p, grid=None, minima=None, flutter=None) -> Evaluation:
-        """The Evaluation of ``p`` on ``grid``; the Fig. 5 minima when ``minima`` and the
-        Table-2 flutter when ``flutter`` (defaults: when they are fitted)."""
+    def evaluate(self, p, grid=None, minima=None, flutter=None, lco=None) -> Evaluation:
+        """The Evaluation of ``p`` on ``grid``; the Fig. 5 minima when ``minima``, the
+        Table-2 flutter when ``flutter`` and the LCO proxies when ``lco`` (defaults: when
+        they are fitted)."""
         return Evaluation(self.data, self.family, p, self.mesh, grid,
                           flutter=self.flutter if flutter is None else flutter,
-                          switches=self.switches, minima=self.fig5 if minima is None else minima)
+                          switches=self.switches, minima=self.fig5 if minima is None else minima,
+                          lco=self.lco if lco is None else lco)
 
     def residuals(self, ev, p) -> np.ndarray:
         return ev.residuals(p, self.start, self.family, flutter=self.flutter,
                             switches=self.switches, band=self.band, fig5=self.fig5,
-                            no_flutter_weight=self.no_flutter_weight)
+                            no_flutter_weight=self.no_flutter_weight, lco=self.lco,
+                            switch_weight=self.switch_weight)
 
 
 def fit(problem, x0, grid, shift, args, t0):
@@ -467,6 +566,8 @@ def fit(problem, x0, grid, shift, args, t0):
             t = getattr(ev, "target", None)
             fl = f" U_F {t.speed:.1f} m/s {t.frequency_hz:.2f} Hz" if t is not None else ""
             mn = "".join(f" min {u:.1f} m/s {f:.1f} Hz" for _, u, f in ev.minima or [])
+            mn += "".join(f" lco{j + 1} " + ("-" if c is None else f"{c[1]:.2f} Hz")
+                          for j, c in enumerate(ev.lco or []))
             print(f"  [{time.perf_counter() - t0:7.1f} s] p = {np.array2string(p, precision=4)} "
                   f"f = {np.array2string(ev.frequencies_hz[:4], precision=2)}{fl}{mn} "
                   f"|r|^2 = {r @ r:.5f}", flush=True)
@@ -537,6 +638,9 @@ def summary(ev) -> dict:
         for (lo, hi), d in zip(NO_FLUTTER_BANDS, ev.bands):
             inside = sorted((K, u) for K, (u, _) in ev.memo.items() if lo < u < hi)
             out[f"band_{lo:g}_{hi:g}"] = (float(d), [(round(K, 2), round(u, 2)) for K, u in inside])
+    for j, (c, f0) in enumerate(zip(ev.lco or [], LCO_HZ)):
+        out[f"lco{j + 1}_K"] = (None if c is None else c[0], None)
+        out[f"lco{j + 1}_hz"] = (None, None) if c is None else (c[1], pct(c[1], f0))
     return out
 
 
@@ -591,11 +695,24 @@ def print_evaluation(ev, mesh, grid):
             print(f"no-flutter band {lo:g}-{hi:g} m/s: depth {d:.4f}")
         print("flutter speed vs K (evaluated):", ", ".join(
             f"{K:.1f}: {u:.1f}" for K, (u, _) in sorted(ev.memo.items())))
+    print_lco(ev)
+
+
+def print_lco(ev):
+    """The LCO proxies of ``ev`` against the study and the crossings they come from."""
+    if ev.lco is None:
+        return
+    print(f"p-k zero-damping crossings in K_theta at {LCO_SPEED:g} m/s (LCO proxies):",
+          ", ".join(f"K {K:.1f} {f:.2f} Hz {'restab' if r else 'destab'}"
+                    for K, f, r, _ in ev.lco_crossings))
+    for j, (c, f0) in enumerate(zip(ev.lco, LCO_HZ)):
+        txt = "no crossing" if c is None else f"{c[1]:.2f} Hz at K = {c[0]:.1f} (error {pct(c[1], f0):+.1f} %)"
+        print(f"LCO {j + 1} proxy: {txt} (study {f0:g} Hz)")
 
 
 def report(problem, p, grid, sol, t0, args):
     """Print the fit's result; returns the Evaluation at ``p`` on ``grid``."""
-    ev = problem.evaluate(p, grid, minima=problem.report_fig5, flutter=True)
+    ev = problem.evaluate(p, grid, minima=problem.report_fig5, flutter=True, lco=True)
     if sol is not None:
         print(f"least_squares: {sol.message} ({sol.nfev} evaluations, {time.perf_counter() - t0:.1f} s)")
     print(f"fitted parameters ({problem.family.name} family):")
@@ -645,6 +762,13 @@ def parse_args(argv):
     ap.add_argument("--rounds", type=int, default=3, help="space-mapping rounds at most (with --fine-grid)")
     ap.add_argument("--switch-targets", action="store_true",
                     help="also fit the flap-mode switch stiffnesses to 20 and 300 N m/rad")
+    ap.add_argument("--switch-weight", type=float, default=SWITCH_WEIGHT, metavar="W",
+                    help=f"weight of the switch residuals (default {SWITCH_WEIGHT:g}; 0 leaves them "
+                         "out of the fit, e.g. with --targets all)")
+    ap.add_argument("--lco-targets", action="store_true",
+                    help=f"also fit the LCO proxies (p-k zero-damping crossings in K_theta at "
+                         f"{LCO_SPEED:g} m/s) to the study's LCO 1 and LCO 2, "
+                         f"{LCO_HZ[0]:g} and {LCO_HZ[1]:g} Hz")
     ap.add_argument("--no-fig5", action="store_true",
                     help="with --targets all: leave the Fig. 5 residuals out (still reported)")
     ap.add_argument("--no-flutter-weight", type=float, default=BAND_WEIGHT_FLUTTER, metavar="W",
