@@ -17,7 +17,11 @@ The criteria (docs/time_domain.md states them with their reasons):
    ``max_multiple`` maxima: values within ``repeat_tol`` x the amplitude and intervals
    within ``repeat_tol`` x their mean. ``lco``: repeats after one maximum (one period,
    constant amplitude); ``periodic``: after p > 1 (several harmonics or a
-   subharmonic); ``aperiodic``: no repetition (quasi-periodic or chaotic).
+   subharmonic); where the maxima do not repeat within ``max_multiple`` (a ripple of a
+   structural mode near a harmonic of the orbit puts more maxima of similar height in
+   one period), theta itself is tested for repetition after m = 1..max_multiple periods
+   of its dominant frequency (``lco`` for m = 1, ``periodic`` for m > 1); ``aperiodic``:
+   no repetition (quasi-periodic or chaotic).
 
 Spectrum: Hann-windowed, zero-padded FFT of theta minus its mean over the window, peaks
 refined by parabolic interpolation of the log magnitude (Quinn 1994 style estimator);
@@ -56,7 +60,9 @@ class Response:
     ``response`` one of RESPONSES; ``frequency_hz`` the dominant spectral frequency of
     theta in the window (None for a motion at rest); ``frequencies_hz`` the main
     spectral peaks, strongest first; ``period`` s and ``fundamental_hz`` = 1/period for
-    lco and periodic motion, ``period_multiple`` the maxima per period; ``theta_peak``
+    lco and periodic motion, ``period_multiple`` the maxima per period (where they do
+    not repeat within max_multiple: the periods of the dominant frequency after which
+    theta itself repeats; ``reason`` says which); ``theta_peak``
     rad, max |theta| in the window (over the whole record for a motion stopped at the
     divergence limit or growing more than 2x across the window);
     ``amplitude_trend`` ln(amplitude at the end / at the start of the window);
@@ -177,6 +183,54 @@ def _period_test(tmax, vmax, tmin, vmin, amp, o):
     return None
 
 
+def _shifted(y, shift: float, n: int) -> np.ndarray:
+    """y(i + shift) for i = 0..n-1 (samples; cubic Lagrange interpolation between the
+    four samples around each point; ``shift`` >= 1 and n + shift + 2 <= y.size)."""
+    k = int(np.floor(shift))
+    a = shift - k
+    w = (-a * (a - 1) * (a - 2) / 6, (a + 1) * (a - 1) * (a - 2) / 2,
+         -(a + 1) * a * (a - 2) / 2, (a + 1) * a * (a - 1) / 6)
+    return sum(wj * y[k - 1 + j:k - 1 + j + n] for j, wj in enumerate(w))
+
+
+def _signal_mismatch(y, shift: float, amp: float) -> Tuple[float, float]:
+    """Largest |y(t + shift) - y(t)| / ``amp`` over the first and the second half of
+    the samples where the shifted signal lies inside ``y`` (shift in samples)."""
+    n = y.size - int(np.ceil(shift)) - 2
+    if n < 8:
+        return np.inf, np.inf
+    d = np.abs(_shifted(y, shift, n) - y[:n]) / amp
+    return float(d[:n // 2].max()), float(d[n // 2:].max())
+
+
+def _signal_period_test(tw, yw, f_dom, amp, o):
+    """Smallest m after which theta itself repeats, m = 1..max_multiple periods of the
+    dominant frequency ``f_dom`` (the lag refined around m / f_dom to the smallest
+    mismatch over the window's second half), with :func:`_period_test`'s acceptance
+    (within repeat_tol, or within 10 x and at most half the first half's; for m > 1 at
+    most 0.2 x every smaller m's). For orbits with several maxima per period of
+    similar height (a ripple from a structural mode near a harmonic of the LCO), which
+    the maxima do not resolve within max_multiple. Returns (m, period, mismatch) or None."""
+    from scipy.optimize import minimize_scalar
+    dt = (tw[-1] - tw[0]) / (tw.size - 1)
+    rel = 0.5 / max(f_dom * (tw[-1] - tw[0]), 1.0)
+    errs = []
+    for m in range(1, o.max_multiple + 1):
+        s0 = m / f_dom / dt
+        if not 1.0 <= s0 <= 0.5 * yw.size:
+            break
+        # the lag's uncertainty from the frequency's, half a spectral bin at most
+        lo, hi = max(1.0, s0 * (1 - rel)), s0 * (1 + rel)
+        best = minimize_scalar(lambda s: _signal_mismatch(yw, s, amp)[1], bounds=(lo, hi),
+                               method="bounded", options={"xatol": 1e-3})
+        e1, e2 = _signal_mismatch(yw, float(best.x), amp)
+        errs.append(e2)
+        ok = e2 <= o.repeat_tol or (e2 <= 10 * o.repeat_tol and e2 <= 0.5 * e1)
+        if ok and (m == 1 or e2 <= 0.2 * min(errs[:-1])):
+            return m, float(best.x) * dt, e2
+    return None
+
+
 def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions()) -> Response:
     """Classify a :class:`~lco_continuation.simulate.simulation.SimulationResult`.
 
@@ -247,17 +301,25 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
                         reason=f"only {tmax.size} maxima in the window: record too short to "
                                f"test repetition", **base)
     found = _period_test(tmax, vmax, tmin, vmin, amp, o)
+    unit = "maxima"
+    if found is None and fdom:
+        found, unit = _signal_period_test(tw, yw, fdom, amp, o), "periods"
     if found is None:
         return Response(response="aperiodic", theta_peak=peak,
-                        reason=f"no repetition within {o.max_multiple} maxima "
-                               f"(tolerance {o.repeat_tol:g})", **base)
+                        reason=f"no repetition within {o.max_multiple} maxima"
+                               + (f" or {o.max_multiple} periods of {fdom:.4g} Hz" if fdom else "")
+                               + f" (tolerance {o.repeat_tol:g})", **base)
     p, T, err = found
     base.update(period=T, fundamental_hz=1.0 / T, period_multiple=p)
     # peak over the last period, from the refined extrema (sampling-independent)
     ext = np.concatenate((vmax[tmax >= t1 - T], -vmin[tmin >= t1 - T]))
     peak = float(np.abs(ext).max()) if ext.size else float(np.abs(th[t >= t1 - T]).max())
     kind = "lco" if p == 1 else "periodic"
-    what = "each maximum" if p == 1 else f"{p} maxima"
+    if unit == "maxima":
+        what = "each maximum" if p == 1 else f"{p} maxima"
+    else:
+        what = (f"{'one period' if p == 1 else f'{p} periods'} of its dominant frequency "
+                f"{fdom:.4g} Hz (theta itself; {tmax.size / max((t1 - t0) / T, 1e-300):.3g} maxima per period)")
     return Response(response=kind, theta_peak=peak,
                     reason=f"repeats after {what} (mismatch {err:.1e})", **base)
 

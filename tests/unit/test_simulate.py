@@ -56,6 +56,30 @@ def test_classifier_on_analytic_signals(theta, expect, f):
         assert r.period == pytest.approx(1 / 1.5, rel=1e-4) and r.period_multiple == 2
 
 
+RIPPLE = 0.3 * np.sin(2 * np.pi * 39.0 * T)      # a 13th-harmonic ripple: 13 maxima per period
+
+
+@pytest.mark.parametrize("theta, expect, multiple", [
+    (np.sin(2 * np.pi * 3.0 * T) + RIPPLE, "lco", 1),
+    (np.sin(2 * np.pi * 3.0 * T) + 0.6 * np.sin(2 * np.pi * 1.5 * T) + RIPPLE, "periodic", 2),
+    (np.sin(2 * np.pi * 3.0 * T) + 0.6 * np.sin(2 * np.pi * 3.0 * np.sqrt(2) * T) + RIPPLE, "aperiodic", None),
+])
+def test_classifier_with_a_ripple_of_many_maxima(theta, expect, multiple):
+    """With a 39 Hz ripple on a 3 Hz orbit (13 maxima of similar height per period,
+    more than max_multiple), the maxima do not repeat; theta itself is then tested after
+    whole periods of the dominant frequency: the 3 Hz orbit is an LCO (fundamental
+    within 1e-4 Hz), with a 1.5 Hz subharmonic it is periodic after two periods, with
+    an incommensurate 3 sqrt 2 Hz component aperiodic."""
+    r = classify(_signal(theta, T))
+    assert r.response == expect, r.reason
+    assert r.period_multiple == multiple
+    if expect == "lco":
+        assert r.fundamental_hz == pytest.approx(3.0, abs=1e-4)
+        assert "one period of its dominant frequency" in r.reason
+    if expect == "periodic":
+        assert r.period == pytest.approx(2 / 3.0, rel=1e-4)
+
+
 def test_classifier_divergence_status_and_rest():
     """A record stopped at the divergence limit is divergent; a motion below 1e-3 delta
     at the end is a decay; a record cut short by a failure is classified as far as it
