@@ -206,9 +206,10 @@ def _signal_mismatch(y, shift: float, amp: float) -> Tuple[float, float]:
 def _signal_period_test(tw, yw, f_dom, amp, o):
     """Smallest m after which theta itself repeats, m = 1..max_multiple periods of the
     dominant frequency ``f_dom`` (the lag refined around m / f_dom to the smallest
-    mismatch over the window's second half), with :func:`_period_test`'s acceptance
-    (within repeat_tol, or within 10 x and at most half the first half's; for m > 1 at
-    most 0.2 x every smaller m's). For orbits with several maxima per period of
+    mismatch over the window's second half): within repeat_tol, and for m > 1 at most
+    0.2 x every smaller m's (no allowance for a transient still converging, which
+    :func:`_period_test` makes: over 1-2 s of the reference wing at 210 m/s,
+    theta0/delta = 1.6, an aperiodic motion lines up to 5 % after three periods). For orbits with several maxima per period of
     similar height (a ripple from a structural mode near a harmonic of the LCO), which
     the maxima do not resolve within max_multiple. Returns (m, period, mismatch) or None."""
     from scipy.optimize import minimize_scalar
@@ -223,10 +224,9 @@ def _signal_period_test(tw, yw, f_dom, amp, o):
         lo, hi = max(1.0, s0 * (1 - rel)), s0 * (1 + rel)
         best = minimize_scalar(lambda s: _signal_mismatch(yw, s, amp)[1], bounds=(lo, hi),
                                method="bounded", options={"xatol": 1e-3})
-        e1, e2 = _signal_mismatch(yw, float(best.x), amp)
+        e2 = _signal_mismatch(yw, float(best.x), amp)[1]
         errs.append(e2)
-        ok = e2 <= o.repeat_tol or (e2 <= 10 * o.repeat_tol and e2 <= 0.5 * e1)
-        if ok and (m == 1 or e2 <= 0.2 * min(errs[:-1])):
+        if e2 <= o.repeat_tol and (m == 1 or e2 <= 0.2 * min(errs[:-1])):
             return m, float(best.x) * dt, e2
     return None
 

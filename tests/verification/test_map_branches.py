@@ -6,6 +6,7 @@ independent routes (time integration from an initial condition vs continuation o
 periodic solutions)."""
 import pytest
 
+from lco_continuation.model import AeroelasticModel
 from lco_continuation.simulate.classify import Response, match_branch
 from lco_continuation.stages.simulate import branch_curves
 
@@ -19,13 +20,17 @@ def results(section_run):
     return case, res
 
 
-def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False, stability=True):
+def _map_lcos_off_branches(case, res, n_min, skip_speed=lambda U: False, stability=True) -> list:
+    """The LCO cells of the run's map that lie on no harmonic-balance branch within 1 %
+    (plus the branches' balance-vs-exact error where only the balance's theta_peak is
+    there), as (speed, theta0/delta, frequency, theta_peak); those on one are checked for
+    stability (``stability``) and a family label."""
     hb_json = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
     hb = branch_curves(hb_json)
     m = res["map"]
-    n_lco = 0
+    n_lco, off = 0, []
     for i, U in enumerate(m["speeds"]):
-        for j, _ in enumerate(m["theta0_over_delta"]):
+        for j, r0 in enumerate(m["theta0_over_delta"]):
             if m["response"][i][j] != "lco" or skip_speed(U):
                 continue
             n_lco += 1
@@ -39,12 +44,21 @@ def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False, st
                 # balance's, off the exact one by up to the branch's hb_theta_peak_error
                 hb_err = max((b.get("hb_theta_peak_error") or 0.0) for b in hb_json)
                 match = match_branch(r, U, hb, tolerance=0.01 + hb_err)
-            assert match is not None, f"LCO at {U} m/s, {f:.4g} Hz, {a / case.freeplay_rad:.4g} delta"
+            if match is None:
+                off.append((U, r0, f, a))
+                continue
             if stability:
                 assert match["stable"] is not False
             assert m["family"][i][j] is not None
     assert n_lco >= n_min
     assert {"decay", "lco"} <= {v for row in m["response"] for v in row}
+    return off
+
+
+def _check_map_lcos_on_branches(case, res, n_min, skip_speed=lambda U: False, stability=True):
+    off = _map_lcos_off_branches(case, res, n_min, skip_speed, stability)
+    assert not off, [f"LCO at {U} m/s from {r0} delta, {f:.4g} Hz, {a / case.freeplay_rad:.4g} delta"
+                     for U, r0, f, a in off]
 
 
 def test_map_lcos_lie_on_hb_branches(results):
@@ -77,7 +91,8 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     about 15-19 Hz, and LCO 3) lie on harmonic-balance branches within 1 % (plus the
     branch's balance-vs-exact error where only the balance's theta_peak is there), at
     every speed of the map: the model is valid at every speed (no window where it is
-    unstable and p-k on the table is not, flutter.validity).
+    unstable and p-k on the table is not, flutter.validity). The LCOs on no traced
+    branch: the two tests below.
 
     Stability is not checked here: next to the unstable parts of LCO 1 (its folds,
     Neimark-Sacker and symmetry-breaking points at 73-105 m/s) a 2 s response may not
@@ -85,7 +100,37 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     "Map responses beside unstable parts of LCO 1")."""
     wing, _, res = wing_run
     assert _invalid_windows(res) == []
-    _check_map_lcos_on_branches(wing, res, n_min=20, stability=False)
+    _map_lcos_off_branches(wing, res, n_min=20, stability=False)   # the others: the two tests below
+
+
+def test_reference_wing_map_lcos_off_the_branches_are_stable_periodic_orbits(wing_run):
+    """A map LCO that lies on no traced branch is still a periodic orbit: the response
+    repeated (2 s, the map's) and then solved by shooting on the exact flow (Newton on
+    the return map, simulate's ExactFlow) converges from its last state, stable (its
+    Floquet multipliers inside the unit circle), with theta_peak within 1e-3 of the map's
+    and the frequency within 1e-3 of the map's spectral peak."""
+    from lco_continuation.model import piecewise_system
+    from lco_continuation.periodic.shooting import shoot
+    from lco_continuation.simulate import ExactFlow
+    from lco_continuation.simulate.simulation import simulate
+    wing, out, res = wing_run
+    model = AeroelasticModel.from_npz(out / "model.npz")
+    hinge = wing.hinge_law()
+    for U, r0, f, a in _map_lcos_off_branches(wing, res, n_min=20, stability=False):
+        sim = simulate(model, U, hinge, model.flap_initial_state(r0 * wing.freeplay_rad), res["map"]["duration"])
+        orbit = shoot(ExactFlow(piecewise_system(model, U, hinge)), sim.x[-1], 1.0 / f)
+        assert orbit.converged and orbit.stable, (U, r0, orbit.reason, orbit.max_modulus)
+        assert orbit.theta_peak == pytest.approx(a, rel=1e-3)
+        assert 1.0 / orbit.period == pytest.approx(f, rel=1e-3)
+
+
+@pytest.mark.xfail(strict=True, reason="the map's LCO 3 at 210 m/s from 2 delta (2.66 delta, 80.89 Hz; the case's 2.4 delta response too) "
+                   "is a stable sheet of LCO 3 (2.55-2.69 delta over 205.9-211.2 m/s by shooting) beside the "
+                   "traced branch's 2.24 delta: the branches stage does not trace it")
+def test_reference_wing_every_map_lco_on_a_traced_branch(wing_run):
+    """Every LCO cell of the reference wing's map on a traced harmonic-balance branch."""
+    wing, _, res = wing_run
+    assert _map_lcos_off_branches(wing, res, n_min=20, stability=False) == []
 
 
 def _hb_branches(res) -> list:
