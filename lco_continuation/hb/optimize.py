@@ -19,8 +19,8 @@ solutions, so it is seeded on a traced branch (:func:`lowest_lco_speed_on_branch
 its lowest located fold, else its slowest point) with a small initial barrier parameter
 (so that it stays there rather than first moving into the interior). Seeded at the
 fold, IPOPT checks that the continuation's fold is a local minimum of U on the balance
-(it would move on to a lower point or a bound); it does not find the fold by itself. On the one-dimensional
-solution curve a local minimum of U is either a fold (the LCO onset speed of that
+(it would move on to a lower point or a bound); it does not find the fold by itself.
+On the one-dimensional solution curve a local minimum of U is either a fold (the LCO onset speed of that
 family: dU/ds = 0, the turning point that continuation locates) or the grazing end
 (theta_peak = delta: the branch is born at the in-gap flutter speed with U increasing
 with amplitude). Tang, Dowell & Virgin (1998)'s rule (nonlinear/describing.py
@@ -157,9 +157,9 @@ def lowest_lco_speed(model, hinge, seed: Sequence[float], harmonics: int = 9,
     iterations: a bound on the work, not on the time, so that the result does not depend
     on the machine's load; about 2 s per iteration at H = 51-63 on the reference wing).
     A minimum is accepted with IPOPT's tolerance or its acceptable level, and the
-    balance's residual within :func:`_feasible`'s. The seed (the one-harmonic orbit of that amplitude, or theta's
-    ``coefficients`` q if given, e.g. a point of a traced branch) is first corrected to
-    a harmonic-balance solution at its amplitude."""
+    balance's residual within :func:`_feasible`'s. The seed (the one-harmonic orbit of
+    that amplitude, or theta's ``coefficients`` q if given, e.g. a point of a traced
+    branch) is first corrected to a harmonic-balance solution at its amplitude."""
     A, w, U = (float(x) for x in seed)
     lo, hi = float(speed_range[0]), float(speed_range[1])
     span = (hi - lo) if np.isfinite(hi - lo) and hi > lo else max(U, 1.0)
@@ -247,15 +247,6 @@ def _feasible(hb, u, p) -> bool:
     2-5e-8)."""
     viol = float(np.max(np.abs(hb.residual_and_jacobian(u, p)[0])))
     return viol <= 1e-8 * max(1.0, float(np.max(np.abs(u))))
-    con = np.zeros(z.size)
-    con[1] = 1.0
-    uc, pc, ok, _, _ = correct(hb.continuation_problem(), u, p,
-                               ContinuationOptions(newton_max_iter=5, newton_tol=1e-10), constraint=con)
-    zc = np.append(uc, pc)
-    inside = np.all(zc >= lbx - 1e-12) and np.all(zc <= ubx + 1e-12) and hb.theta_peak(uc) >= hb.theta_scale * (1 - 1e-9)
-    if ok and inside and abs(pc - p) <= 1e-8 * abs(p):
-        return uc, pc, float(np.max(np.abs(hb.residual_and_jacobian(uc, pc)[0])))
-    return u, p, viol
 
 
 def _active_bound(model, hb, u, p, lbx, ubx, amplitude_max, success, status):

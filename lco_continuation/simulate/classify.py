@@ -209,9 +209,10 @@ def _signal_period_test(tw, yw, f_dom, amp, o):
     mismatch over the window's second half): within repeat_tol, and for m > 1 at most
     0.2 x every smaller m's (no allowance for a transient still converging, which
     :func:`_period_test` makes: over 1-2 s of the reference wing at 210 m/s,
-    theta0/delta = 1.6, an aperiodic motion lines up to 5 % after three periods). For orbits with several maxima per period of
-    similar height (a ripple from a structural mode near a harmonic of the LCO), which
-    the maxima do not resolve within max_multiple. Returns (m, period, mismatch) or None."""
+    theta0/delta = 1.6, an aperiodic motion lines up to 5 % after three periods). For
+    orbits with several maxima per period of similar height (a ripple from a structural
+    mode near a harmonic of the LCO), which the maxima do not resolve within
+    max_multiple. Returns (m, period, mismatch) or None."""
     from scipy.optimize import minimize_scalar
     dt = (tw[-1] - tw[0]) / (tw.size - 1)
     rel = 0.5 / max(f_dom * (tw[-1] - tw[0]), 1.0)
@@ -318,8 +319,9 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
     if unit == "maxima":
         what = "each maximum" if p == 1 else f"{p} maxima"
     else:
+        per_period = tmax.size * T / (t1 - t0)
         what = (f"{'one period' if p == 1 else f'{p} periods'} of its dominant frequency "
-                f"{fdom:.4g} Hz (theta itself; {tmax.size / max((t1 - t0) / T, 1e-300):.3g} maxima per period)")
+                f"{fdom:.4g} Hz (theta itself; {per_period:.3g} maxima per period)")
     return Response(response=kind, theta_peak=peak,
                     reason=f"repeats after {what} (mismatch {err:.1e})", **base)
 
