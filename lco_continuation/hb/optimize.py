@@ -295,7 +295,13 @@ def _branch_seed(branch):
     if folds:
         sp = min(folds, key=lambda f: float(f.monitor["speed"]))
         u, w, U = sp.u, float(sp.monitor["omega"]), float(sp.monitor["speed"])
-    delta = branch.freeplay
-    q = np.zeros(2 * branch.harmonics + 1)
-    q[np.array([i for i in range(q.size) if i != 2])] = u[:-1] * delta
+    q = _theta_coefficients(branch, u)
     return float(np.hypot(q[1], q[2])), w, U, q
+
+
+def _theta_coefficients(branch, u) -> np.ndarray:
+    """Theta's coefficients q (rad) of the branch's continuation unknowns ``u`` (scaled
+    by delta, b_1 = 0 left out, omega last)."""
+    q = np.zeros(2 * branch.harmonics + 1)
+    q[np.array([i for i in range(q.size) if i != 2])] = u[:-1] * branch.freeplay
+    return q

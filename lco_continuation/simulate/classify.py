@@ -33,6 +33,7 @@ from dataclasses import dataclass, field, replace
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 from scipy.signal import find_peaks
 
 from .simulation import SimulationStatus
@@ -213,7 +214,6 @@ def _signal_period_test(tw, yw, f_dom, amp, o):
     orbits with several maxima per period of similar height (a ripple from a structural
     mode near a harmonic of the LCO), which the maxima do not resolve within
     max_multiple. Returns (m, period, mismatch) or None."""
-    from scipy.optimize import minimize_scalar
     dt = (tw[-1] - tw[0]) / (tw.size - 1)
     rel = 0.5 / max(f_dom * (tw[-1] - tw[0]), 1.0)
     errs = []
@@ -316,14 +316,18 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
     ext = np.concatenate((vmax[tmax >= t1 - T], -vmin[tmin >= t1 - T]))
     peak = float(np.abs(ext).max()) if ext.size else float(np.abs(th[t >= t1 - T]).max())
     kind = "lco" if p == 1 else "periodic"
-    if unit == "maxima":
-        what = "each maximum" if p == 1 else f"{p} maxima"
-    else:
-        per_period = tmax.size * T / (t1 - t0)
-        what = (f"{'one period' if p == 1 else f'{p} periods'} of its dominant frequency "
-                f"{fdom:.4g} Hz (theta itself; {per_period:.3g} maxima per period)")
+    what = _repeat_text(unit, p, fdom, tmax.size * T / (t1 - t0))
     return Response(response=kind, theta_peak=peak,
                     reason=f"repeats after {what} (mismatch {err:.1e})", **base)
+
+
+def _repeat_text(unit: str, p: int, f_dom, maxima_per_period: float) -> str:
+    """What the motion repeats after, as the reason says it: p maxima, or (``unit``
+    "periods", the signal test) p periods of the dominant frequency."""
+    if unit == "maxima":
+        return "each maximum" if p == 1 else f"{p} maxima"
+    return (f"{'one period' if p == 1 else f'{p} periods'} of its dominant frequency "
+            f"{f_dom:.4g} Hz (theta itself; {maxima_per_period:.3g} maxima per period)")
 
 
 @dataclass(frozen=True, eq=False)

@@ -401,7 +401,7 @@ def test_lowest_speed_seed_at_the_fold_gives_the_slowest_points_minimum(traced):
     """IPOPT seeded at a branch's lowest located fold (hb.optimize._branch_seed) ends where
     it ends seeded at the branch's slowest point, which it has to find the fold from by
     itself (the section's branches, H as traced: 1e-8)."""
-    from lco_continuation.hb.optimize import _branch_seed, lowest_lco_speed
+    from lco_continuation.hb.optimize import _branch_seed, _theta_coefficients, lowest_lco_speed
     model, _, hinge, brs, _ = traced
     compared = 0
     for b in brs:
@@ -410,8 +410,7 @@ def test_lowest_speed_seed_at_the_fold_gives_the_slowest_points_minimum(traced):
         if U >= b.speed[j]:
             continue                       # no fold below the slowest point: that point is the seed
         k = int(b.continuation_index[j])
-        qs = np.zeros_like(q)
-        qs[np.array([i for i in range(q.size) if i != 2])] = b.continuation.u[k][:-1] * b.freeplay
+        qs = _theta_coefficients(b, b.continuation.u[k])
         slowest = (b.theta1[j], float(b.continuation.monitor["omega"][k]), float(b.speed[j]))
         at_fold = lowest_lco_speed(model, hinge, (theta1, w, U), b.harmonics, coefficients=q)
         at_slowest = lowest_lco_speed(model, hinge, slowest, b.harmonics, coefficients=qs)

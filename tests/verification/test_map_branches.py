@@ -108,7 +108,9 @@ def test_reference_wing_map_lcos_off_the_branches_are_stable_periodic_orbits(win
     repeated (2 s, the map's) and then solved by shooting on the exact flow (Newton on
     the return map, simulate's ExactFlow) converges from its last state, stable (its
     Floquet multipliers inside the unit circle), with theta_peak within 1e-3 of the map's
-    and the frequency within 1e-3 of the map's spectral peak."""
+    and the frequency within 1e-3 of the map's spectral peak. (With no such LCO the loop
+    checks nothing; the strict xfail below then passes and fails the run, so the two are
+    revisited together.)"""
     from lco_continuation.model import piecewise_system
     from lco_continuation.periodic.shooting import shoot
     from lco_continuation.simulate import ExactFlow
