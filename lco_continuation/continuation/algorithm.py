@@ -268,10 +268,23 @@ def _march(problem, opts, start, evs, stop, with_monitor) -> Branch:
         if verdict is not None:
             return finish(verdict.completed, verdict.reason, End.STOP_RULE,
                           () if verdict.kind is None else (verdict.kind,))
-        if (opts.closed_loop_tol is not None and len(points) > opts.closed_loop_min_points
-                and np.linalg.norm(b.z - points[0].z) < opts.closed_loop_tol):
+        if _closes_loop(points, opts):
             return finish(True, "closed loop: returned to the first point", End.CLOSED_LOOP)
         ds = _next_step(ds, b.iterations, opts)
+
+
+def _closes_loop(points, opts) -> bool:
+    """Has the last step (the chord between the last two points) passed within
+    ``opts.closed_loop_tol`` of the first point, after ``closed_loop_min_points``? The
+    chord, not the last point: a loop traced with steps of length ds passes its start
+    between two points, up to ds / 2 from either, while the chord of a step whose
+    turning angle is bounded lies within a small fraction of ds of the curve."""
+    if opts.closed_loop_tol is None or len(points) <= opts.closed_loop_min_points:
+        return False
+    a, b, z0 = points[-2].z, points[-1].z, points[0].z
+    d = b - a
+    t = float(np.clip(np.dot(z0 - a, d) / max(float(np.dot(d, d)), 1e-300), 0.0, 1.0))
+    return bool(np.linalg.norm(a + t * d - z0) < opts.closed_loop_tol)
 
 
 def _bound_crossed(p: float, opts) -> Optional[float]:
@@ -478,8 +491,8 @@ def continuation_both_ways(problem: ContinuationProblem, u0, p0: float,
     ``kw`` orients the second half; the first goes the opposite way."""
     t0 = kw.pop("tangent0", None)
     up = continuation(problem, u0, p0, options, direction=+1, tangent0=t0, **kw)
-    if len(up) == 1 and not up.completed:
-        return up
+    if (len(up) == 1 and not up.completed) or up.end is End.CLOSED_LOOP:
+        return up                      # no start, or a whole isola already
     kw.pop("start_constraint", None)
     down = continuation(problem, up.u[0], float(up.p[0]), options, direction=-1,
                         tangent0=-up.tangent[0], **kw)

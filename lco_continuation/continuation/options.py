@@ -35,8 +35,10 @@ class ContinuationOptions:
       method); a test function whose value does not shrink with its bracket (a jump, not
       a zero) is reported not located. ``branch_point_tol`` and ``fold_tol``: the branch
       points' and the folds' own location tolerances (None: ``event_tol``).
-    - ``closed_loop_tol``: a branch that comes back within this distance of its first
-      point after ``closed_loop_min_points`` points is *completed* as a closed loop.
+    - ``closed_loop_tol``: a branch whose step (the chord between two successive points)
+      passes within this distance of its first point, after ``closed_loop_min_points``
+      points, is *completed* as a closed loop (an isola); continued both ways, it is not
+      continued the other way from its start.
     """
 
     ds: float = 0.05

@@ -48,6 +48,20 @@ def test_circle_is_a_closed_loop_with_two_folds():
     assert br.s[-1] + np.hypot(br.u[-1, 0] - br.u[0, 0], br.p[-1] - br.p[0]) == pytest.approx(2 * np.pi, rel=2e-3)
 
 
+def test_closed_loop_found_by_the_chord_and_traced_once_both_ways():
+    """Steps of 0.3 on the unit circle: the loop passes its start between two points, up
+    to 0.15 from either, and the chord within about ds^2 / 8 of it; a tolerance of 0.02
+    ends the loop after one turn. Continued both ways, the isola is not traced again
+    from its start the other way."""
+    opts = ContinuationOptions(ds=0.3, ds_min=0.3, ds_max=0.3, closed_loop_tol=0.02, max_points=200,
+                               max_angle=1.0)
+    br = continuation_both_ways(circle(), [1.0], 0.0, opts)
+    assert br.completed and "closed loop" in br.reason and "other end" not in br.reason
+    turn = np.unwrap(np.arctan2(br.u[:, 0], br.p))
+    assert abs(turn[-1] - turn[0]) == pytest.approx(2 * np.pi, abs=0.3)
+    assert len(br) < 2 * np.pi / 0.3 + 3
+
+
 def test_pitchfork_branch_point_on_the_trivial_branch():
     """F = p x - x^3: the trivial branch x = 0 has a simple branch point at p = 0."""
     prob = ContinuationProblem(lambda u, p: np.array([p * u[0] - u[0] ** 3]),
