@@ -235,3 +235,22 @@ def extrema_phases(q, harmonics: int, samples: int | None = None):
     ext = np.where(use, val, best)
     ph = np.where(use, x, x0)
     return (float(ext[0]), float(ext[1])), (float(ph[0]), float(ph[1]))
+
+
+def coefficients_of_samples(theta, harmonics: int) -> np.ndarray:
+    """q (2H + 1) of the first ``harmonics`` harmonics of one period of theta sampled at
+    equally spaced phases (``theta[j]`` at tau = 2 pi j / len(theta), the end point left
+    out), the time origin moved so that b_1 = 0 and a_1 >= 0 (the balance's phase
+    condition). Needs more than 2H samples."""
+    theta = np.asarray(theta, float)
+    m = theta.size
+    if m <= 2 * harmonics:
+        raise ValueError(f"{m} samples cannot resolve {harmonics} harmonics (more than {2 * harmonics} needed)")
+    c = np.fft.rfft(theta)[: harmonics + 1] / m
+    n = np.arange(c.size)
+    c = c * np.exp(-1j * n * np.angle(c[1]))       # Theta_1 real and positive
+    q = np.empty(n_coefficients(harmonics))
+    q[0] = c[0].real
+    q[1::2], q[2::2] = 2.0 * c[1:].real, -2.0 * c[1:].imag
+    q[2] = 0.0
+    return q

@@ -146,3 +146,21 @@ def test_theta_peak_gradient_matches_finite_differences(section):
         fd = np.array([(hb.theta_peak(u + eps * e) - hb.theta_peak(u - eps * e)) / (2 * eps)
                        for e in np.eye(u.size)])
         np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-7 * d)
+
+
+def test_coefficients_of_samples_recover_a_trigonometric_polynomial_up_to_its_phase():
+    """Sampled theta of known coefficients, its time origin shifted: the coefficients come
+    back with b_1 = 0 and a_1 > 0 (the balance's phase condition), i.e. those of the
+    same curve shifted by the phase of its first harmonic; harmonics above H are left
+    out, not aliased (samples > 2H); too few samples are refused."""
+    H, m = 5, 64
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=fourier.n_coefficients(H)) / np.arange(1, 2 * H + 2)
+    q[1], q[2] = 1.0, 0.0                             # phase zero: b_1 = 0, a_1 > 0
+    shift = 0.7
+    tau = 2 * np.pi * np.arange(m) / m
+    theta = fourier.sample_matrix(H, tau + shift) @ q
+    np.testing.assert_allclose(fourier.coefficients_of_samples(theta, H), q, atol=1e-13)
+    np.testing.assert_allclose(fourier.coefficients_of_samples(theta, 3), q[:7], atol=1e-13)
+    with pytest.raises(ValueError, match="cannot resolve"):
+        fourier.coefficients_of_samples(theta[:10], H)
