@@ -46,6 +46,9 @@ flight:
   mach: 0.7
   density: 1.23
   speeds: {start: 10.0, stop: 300.0, step: 5.0}   # to above the linear flutter speed (~276 m/s at K_theta = 3000)
+branches:
+  seeds:                    # LCO 3's isola (about 189-211 m/s), which no describing-function family reaches
+    - {speed: 210.0, theta0_over_delta: 2.4}
 simulate:                   # the study's quoted time responses (Bae, Inman & Lee 2004, Figs. 6-13)
   - {speed: 160.0, theta0_over_delta: 1.0, duration: 2.0}   # LCO 1 at 20.0 Hz
   - {speed: 160.0, theta0_over_delta: 3.2, duration: 2.0}   # LCO 2 at 60.9 Hz

@@ -44,6 +44,11 @@ class Range(Section):
             return 1
         return math.floor((self.stop - self.start) / self.step + self.REACH) + 1
 
+    def last(self) -> float:
+        """The last of :meth:`values` (computed without building them)."""
+        v = self.start + self.step * (self.count() - 1)
+        return float(self.stop if abs(v - self.stop) <= self.REACH * self.step else min(v, self.stop))
+
     def values(self):
         """The values (numpy array); the last is ``stop`` itself when the steps reach it."""
         import numpy as np

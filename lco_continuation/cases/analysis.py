@@ -129,6 +129,12 @@ class Flutter(Section):
     speed_tolerance: PositiveFloat = Field(1e-3, description="m/s")
 
 
+class BranchSeed(Section):
+    speed: PositiveFloat = Field(description="m/s, within flight.speeds")
+    theta0_over_delta: float = Field(description="initial flap angle / delta of the time response")
+    duration: PositiveFloat = Field(2.0, description="s of time response before its orbit is solved by shooting")
+
+
 class Branches(Section):
     harmonics: Optional[PositiveInt] = Field(None, le=64, description="harmonic-balance harmonics (default: by convergence)")
     parameter: Literal["speed", "stiffness", "stiffness_ratio", "freeplay"] = Field("speed")
@@ -147,6 +153,12 @@ class Branches(Section):
         description="[min, max] of a hinge-parameter continuation, in the case's units (freeplay in "
                     "degrees; default: 0.1 to 2 times the case's value, stiffness_ratio 0 to 1); min < max")
     floquet: bool = Field(True, description="exact periodic orbit and Floquet multipliers at every point")
+    seeds: List[BranchSeed] = Field(
+        default_factory=list,
+        description="time responses from a flap release whose periodic orbit (solved by shooting from "
+                    "the response's end) seeds a branch of its own, continued both ways in speed: LCOs "
+                    "the describing function does not reach (an isola); a seed on a branch already "
+                    "traced is reported, not traced again (parameter speed, method harmonic_balance or both)")
 
     @model_validator(mode="after")
     def _range(self):
@@ -159,6 +171,10 @@ class Branches(Section):
                              f"family's exact branch in that parameter)")
         if self.method == "exact" and not self.floquet:
             raise ValueError("method: 'exact' needs floquet: true (its points are the exact orbits)")
+        if self.seeds and (self.parameter != "speed" or self.method not in ("harmonic_balance", "both")):
+            raise ValueError("seeds: branches seeded by time responses are continued in speed by the harmonic "
+                             f"balance (parameter 'speed', method 'harmonic_balance' or 'both'; got parameter "
+                             f"'{self.parameter}', method '{self.method}')")
         return self
 
 

@@ -74,9 +74,11 @@ def _samples(duration: float) -> float:
 
 def _responses(case) -> List[tuple]:
     """(key of the count, key of the samples, number of responses, samples of each) of
-    the simulate and map stages."""
+    the simulate and map stages and of the branches seeded by time responses."""
     out = [("simulate", f"simulate.{i}.duration", 1.0, _samples(s.duration))
            for i, s in enumerate(case.simulate)]
+    out += [("branches.seeds", f"branches.seeds.{i}.duration", 1.0, _samples(s.duration))
+            for i, s in enumerate(case.branches.seeds)]
     if case.map is not None:
         n = float(case.map.speeds.count()) * len(case.map.theta0_over_delta)
         out.append(("map.speeds, map.theta0_over_delta",
@@ -98,7 +100,7 @@ def _memory(case) -> Estimate:
         band = 3.0 * (min(m.chordwise, m.spanwise) + 2)
         fe = _fe_dofs(case) * (24.0 * band + 32.0 * case.structure.n_modes)
     aic = 3 * 16.0 * _aero_boxes(case) ** 2 * len(case.aero.reduced_frequencies)
-    sim = max([24.0 * (_n_states(case) + 4) * _samples(s.duration) for s in case.simulate],
+    sim = max([24.0 * (_n_states(case) + 4) * _samples(s.duration) for s in (*case.simulate, *case.branches.seeds)],
               default=0.0)
     parts = [(fe, "nastran.deck" if case.nastran is not None else "structure.mesh",
               "the FE factorization"),

@@ -72,6 +72,18 @@ class CaseSpec(Section):
                 raise ValueError("aero.richardson: for wing cases only (the typical section has no box grid)")
         return self
 
+    @model_validator(mode="after")
+    def _seed_speeds(self):
+        if not self.branches.seeds:
+            return self
+        sp = self.flight.speeds
+        lo, hi = sp.start, sp.last()
+        for i, seed in enumerate(self.branches.seeds):
+            if not lo <= seed.speed <= hi:
+                raise ValueError(f"branches.seeds.{i}.speed: {seed.speed:g} m/s is outside flight.speeds "
+                                 f"({lo:g}-{hi:g} m/s), where the branches are traced")
+        return self
+
     @property
     def has_hinge(self) -> bool:
         """True when the model has a control-surface hinge (nonlinear analyses apply)."""

@@ -18,7 +18,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..continuation import ContinuationOptions, Event, continuation_both_ways
+from ..continuation import ContinuationOptions, End, Event, continuation_both_ways
 from ..continuation.algorithm import correct
 from .exact import ExactFamily, exact_family, exact_options, exact_points, exact_specials, speeds_of
 from .problem import DEFAULT_HARMONICS, SPEED, HarmonicBalance
@@ -66,6 +66,7 @@ class LCOEnd(enum.Enum):
     GRAZING = "grazing"
     INVALID_SPEED_WINDOW = "invalid_speed_window"
     TABULATED_K_EXCEEDED = "tabulated_k_exceeded"
+    CLOSED_LOOP = "closed_loop"             # an isola: the branch returned to its seed
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,7 +124,9 @@ class LCOBranch:
         ``stop_ends``, the exact branch's)."""
         if self.continuation is None:
             return tuple(self.stop_ends)
-        return tuple(k for k in getattr(self.continuation, "stop_kinds", ()) if isinstance(k, LCOEnd))
+        kinds = tuple(k for k in getattr(self.continuation, "stop_kinds", ()) if isinstance(k, LCOEnd))
+        closed = getattr(self.continuation, "end", None) is End.CLOSED_LOOP
+        return kinds + ((LCOEnd.CLOSED_LOOP,) if closed else ())
 
     @property
     def entered_invalid_window(self) -> bool:
@@ -184,6 +187,13 @@ class LCOBranch:
 def _label(fam) -> str:
     f = fam.frequency_hz
     return f"DF {fam.id}: {fam.mode}, {f.min():.1f}-{f.max():.1f} Hz"
+
+
+#: a branch whose step passes within this distance (scaled unknowns: amplitudes in
+#: delta, the parameter in tenths of its range) of its seed is an isola, ended there
+#: (continuation's ``closed_loop_tol``): on the wing's isola of LCO 3 each turn passes
+#: its seed within 3e-3
+CLOSED_LOOP_TOL = 0.01
 
 
 class _Tracer:
@@ -313,7 +323,8 @@ class _Tracer:
         return ContinuationOptions(ds=o.ds, ds_min=o.ds_min, ds_max=o.ds_max, max_points=o.max_points,
                                    p_min=pmin, p_max=pmax, newton_tol=1e-9, step_tol=1e-11,
                                    newton_max_iter=10, newton_target=5, max_angle=0.3,
-                                   event_tol=o.event_tol, solve_round_off=True)
+                                   event_tol=o.event_tol, solve_round_off=True,
+                                   closed_loop_tol=CLOSED_LOOP_TOL)
 
     def trace(self, hb, u0, p0, start_constraint=None):
         return continuation_both_ways(hb.continuation_problem(), u0, p0, self.options(hb),

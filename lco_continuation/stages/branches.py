@@ -108,6 +108,57 @@ def _trace_exact(ctx, model, hinge, speeds, df, opts):
     return trace_exact_branches(model, hinge, speeds, opts, df, log=lambda t: ctx.log(f"[branches] {t}"))
 
 
+def _orbit_seed(model, hinge, spec, delta):
+    """(OrbitSeed or None, text): the periodic orbit a time response of ``spec`` (a case's
+    ``branches.seeds`` entry) settles on, solved by shooting on the exact flow from the
+    response's last state with the classifier's period."""
+    from ..hb.orbit_seeds import OrbitSeed
+    from ..model.piecewise import piecewise_system
+    from ..periodic.shooting import shoot
+    from ..simulate.classify import classify
+    from ..simulate.exact import ExactFlow
+    from ..simulate.simulation import simulate
+    system = piecewise_system(model, spec.speed, hinge)
+    flow = ExactFlow(system)
+    sim = simulate(model, spec.speed, hinge, model.flap_initial_state(spec.theta0_over_delta * delta),
+                   spec.duration, flow=flow)
+    res = classify(sim, system)
+    if res.response not in ("lco", "periodic"):
+        return None, f"the response is {res.response} ({res.reason}): no periodic orbit to seed from"
+    orbit = shoot(flow, sim.x[-1], res.period)
+    if not orbit.converged:
+        return None, f"shooting from the response's end did not converge ({orbit.reason})"
+    n = SEED_SAMPLES
+    theta = flow.propagate(orbit.state0, orbit.period, t_eval=np.linspace(0.0, orbit.period, n + 1),
+                           states=False).theta[:n]
+    label = f"orbit at {spec.speed:g} m/s from theta0/delta = {spec.theta0_over_delta:g}"
+    return OrbitSeed(spec.speed, orbit.period, np.asarray(theta), orbit.theta_peak, label), ""
+
+
+#: samples of theta over the seeding orbit's period (its harmonics up to 63 resolved)
+SEED_SAMPLES = 2048
+
+
+def _trace_seeds(ctx, model, hinge, speeds, opts, lcos) -> tuple:
+    """The branches seeded by the case's ``branches.seeds`` (time responses), after
+    ``lcos``: (new branches, one record per seed for branches_summary.json)."""
+    from ..hb.orbit_seeds import trace_from_orbit
+    new, records = [], []
+    for spec in ctx.case.branches.seeds:
+        ctx.note(f"branch seeded by the response at {spec.speed:g} m/s from {spec.theta0_over_delta:g} delta")
+        seed, text = _orbit_seed(model, hinge, spec, ctx.case.freeplay_rad)
+        branch, traced = None, False
+        if seed is not None:
+            lco, outcome = trace_from_orbit(model, hinge, speeds, seed, opts, lcos + new, len(lcos) + len(new) + 1)
+            text, branch, traced = outcome.text, outcome.branch, outcome.traced
+            if lco is not None:
+                new.append(lco)
+        ctx.log(f"[branches] seed at {spec.speed:g} m/s from {spec.theta0_over_delta:g} delta: {text}")
+        records.append({"speed": spec.speed, "theta0_over_delta": spec.theta0_over_delta,
+                        "duration": spec.duration, "branch": branch, "traced": traced, "outcome": text})
+    return new, records
+
+
 def run(ctx) -> list:
     from ..hb.lowest_speed import lowest_lco_speed
     from ..hb.tracing import TraceOptions
@@ -140,6 +191,9 @@ def run(ctx) -> list:
     with _pool(ctx, len(df.families)) as pool:        # its processes start at the first task sent
         if cfg.method in ("harmonic_balance", "both"):
             speed_branches, lcos = _trace(ctx, model, hinge, speeds, df, opts, pool)
+            if cfg.seeds:
+                seeded, summary["seeds"] = _trace_seeds(ctx, model, hinge, speeds, opts, lcos)
+                lcos = speed_branches = lcos + seeded          # seeds: in speed only
             if cfg.parameter != "speed":
                 summary["speed"] = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
         elif cfg.method == "exact":

@@ -55,6 +55,10 @@ def _case(**sections):
     ({"flutter": {"hinge_sweep": {"start": 5.0, "stop": 5.0}}}, "flutter.hinge_sweep: stop (5) must be greater"),
     ({"branches": {"parameter": "stiffness", "parameter_range": [3.0, 1.0]}}, "branches: parameter_range: expected [min, max] with min < max"),
     ({"map": {"speeds": {"start": 5.0, "stop": 4.0, "step": 1.0}, "theta0_over_delta": [1.0]}}, "map.speeds: start (5) must not exceed stop (4)"),
+    ({"branches": {"seeds": [{"speed": 10.0, "theta0_over_delta": 2.0}, {"speed": 25.0, "theta0_over_delta": 2.0}]}},
+     "branches.seeds.1.speed: 25 m/s is outside flight.speeds (2-20 m/s)"),
+    ({"branches": {"parameter": "stiffness", "seeds": [{"speed": 10.0, "theta0_over_delta": 2.0}]}},
+     "branches: seeds: branches seeded by time responses are continued in speed"),
 ])
 def test_every_range_is_ordered(sections, path):
     with pytest.raises(CaseError) as e:
@@ -66,3 +70,10 @@ def test_map_speeds_of_a_case_never_pass_stop():
     c = parse_case(_case(map={"speeds": {"start": 4.0, "stop": 22.0, "step": 5.0},
                               "theta0_over_delta": [1.0]}))
     assert list(c.map.speeds.values()) == [4.0, 9.0, 14.0, 19.0]
+
+
+@pytest.mark.parametrize("start, stop, step", [(4.0, 22.0, 5.0), (10.0, 300.0, 5.0), (0.1, 0.7, 0.1),
+                                               (5.0, 5.0, 1.0), (2.0, 20.0, 18.0)])
+def test_last_speed_is_the_last_value_without_building_them(start, stop, step):
+    c = parse_case(_case(map={"speeds": {"start": start, "stop": stop, "step": step}, "theta0_over_delta": [1.0]}))
+    assert c.map.speeds.last() == c.map.speeds.values()[-1]

@@ -418,3 +418,44 @@ def test_lowest_speed_seed_at_the_fold_gives_the_slowest_points_minimum(traced):
         assert at_fold.speed == pytest.approx(at_slowest.speed, rel=1e-8)
         compared += 1
     assert compared >= 1
+
+
+def _orbit_seed_of(model, hinge, b, i, label="seed"):
+    """An OrbitSeed from point i of branch b: its exact orbit sampled on the exact flow."""
+    from lco_continuation.hb.orbit_seeds import OrbitSeed
+    from lco_continuation.model import piecewise_system
+    from lco_continuation.simulate import ExactFlow
+    flow = ExactFlow(piecewise_system(model, float(b.speed[i]), hinge))
+    T, n = float(b.period[i]), 1024
+    theta = flow.propagate(b.state0[i], T, t_eval=np.linspace(0.0, T, n + 1), states=False).theta[:n]
+    return OrbitSeed(float(b.speed[i]), T, np.asarray(theta), float(b.theta_peak[i]), label)
+
+
+def test_a_branch_seeded_by_one_of_its_orbits_is_the_same_branch(traced):
+    """A branch seeded by an exact orbit of a traced branch (hb.orbit_seeds, the route of
+    the case key ``branches.seeds``) is reported as lying on it; seeded with no branch
+    traced before, it is that branch again: the same curve from an independent seed
+    (the same span of speeds and the same located folds) and completed."""
+    from lco_continuation.hb.orbit_seeds import trace_from_orbit
+    model, _, hinge, brs, _ = traced
+    b = max(brs, key=len)
+    stable = [i for i in range(len(b)) if b.stable[i]]
+    i = stable[len(stable) // 2]
+    seed = _orbit_seed_of(model, hinge, b, i)
+    opts = TraceOptions(harmonics=b.harmonics)
+    lco, outcome = trace_from_orbit(model, hinge, SPEEDS, seed, opts, brs, len(brs) + 1)
+    assert lco is None and not outcome.traced and outcome.branch == b.id, outcome
+    assert outcome.text.startswith(f"lies on branch {b.id}")
+    again, outcome = trace_from_orbit(model, hinge, SPEEDS, seed, opts, [], 1)
+    assert again is not None and outcome.traced and again.completed, outcome
+    # the same curve: the same span of speeds and the same located folds, to the
+    # events' location tolerance (event_tol of the largest step; the speed's scale is a
+    # tenth of the range)
+    tol = opts.event_tol * opts.ds_max * (SPEEDS[-1] - SPEEDS[0]) / 10
+    assert again.speed.min() == pytest.approx(b.speed.min(), abs=tol)
+    assert again.speed.max() == pytest.approx(b.speed.max(), abs=tol)
+
+    def folds(lco):
+        return sorted(sp["speed"] for sp in lco.special_points
+                      if sp["type"] == "fold" and sp["source"] == "harmonic_balance" and sp["located"])
+    assert folds(again) == pytest.approx(folds(b), abs=tol)

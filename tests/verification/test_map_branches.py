@@ -91,8 +91,10 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     about 15-19 Hz, and LCO 3) lie on harmonic-balance branches within 1 % (plus the
     branch's balance-vs-exact error where only the balance's theta_peak is there), at
     every speed of the map: the model is valid at every speed (no window where it is
-    unstable and p-k on the table is not, flutter.validity). The LCOs on no traced
-    branch: the two tests below.
+    unstable and p-k on the table is not, flutter.validity). Among them LCO 3's isola
+    (the map's LCO at 210 m/s from 2 delta, 2.66 delta), which no describing-function
+    family reaches: the case seeds it by a time response (``branches.seeds``; the next
+    test).
 
     Stability is not checked here: next to the unstable parts of LCO 1 (its folds,
     Neimark-Sacker and symmetry-breaking points at 73-105 m/s) a 2 s response may not
@@ -100,39 +102,43 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
     "Map responses beside unstable parts of LCO 1")."""
     wing, _, res = wing_run
     assert _invalid_windows(res) == []
-    _map_lcos_off_branches(wing, res, n_min=20, stability=False)   # the others: the two tests below
+    _check_map_lcos_on_branches(wing, res, n_min=20, stability=False)
 
 
-def test_reference_wing_map_lcos_off_the_branches_are_stable_periodic_orbits(wing_run):
-    """A map LCO that lies on no traced branch is still a periodic orbit: the response
-    repeated (2 s, the map's) and then solved by shooting on the exact flow (Newton on
-    the return map, simulate's ExactFlow) converges from its last state, stable (its
-    Floquet multipliers inside the unit circle), with theta_peak within 1e-3 of the map's
-    and the frequency within 1e-3 of the map's spectral peak. (With no such LCO the loop
-    checks nothing; the strict xfail below then passes and fails the run, so the two are
-    revisited together.)"""
+def test_reference_wing_isola_seeded_by_a_time_response(wing_run):
+    """The case's ``branches.seeds`` entry (210 m/s, theta0/delta = 2.4, 2 s): the
+    response's orbit, solved by shooting, seeds a branch that closes on itself (ends
+    ``closed_loop``) between located folds near 189 and 211 m/s. Its stable exact orbits
+    hold the orbit the response settles on: re-simulated and solved by shooting on the
+    exact flow independently, its theta_peak and frequency agree with the branch's
+    stable points interpolated at 210 m/s within 1e-4 (the interpolation's error)."""
+    import json
+    import numpy as np
     from lco_continuation.model import piecewise_system
     from lco_continuation.periodic.shooting import shoot
     from lco_continuation.simulate import ExactFlow
     from lco_continuation.simulate.simulation import simulate
     wing, out, res = wing_run
+    (record,) = json.loads((out / "branches_summary.json").read_text())["seeds"]
+    assert record["traced"] and (record["speed"], record["theta0_over_delta"]) == (210.0, 2.4), record
+    b = next(b for b in _hb_branches(res) if b["id"] == record["branch"])
+    assert b["family"] == "orbit at 210 m/s from theta0/delta = 2.4" and b["ends"] == ["closed_loop"]
+    folds = [sp["speed"] for sp in b["special_points"] if sp["type"] == "fold" and sp["located"]]
+    assert min(folds) < 190.0 and 211.0 < max(folds) < 212.0, folds
+    speeds = [p["speed"] for p in b["points"]]
+    assert min(folds) - 0.1 <= min(speeds) and max(speeds) <= max(folds) + 0.1
     model = AeroelasticModel.from_npz(out / "model.npz")
     hinge = wing.hinge_law()
-    for U, r0, f, a in _map_lcos_off_branches(wing, res, n_min=20, stability=False):
-        sim = simulate(model, U, hinge, model.flap_initial_state(r0 * wing.freeplay_rad), res["map"]["duration"])
-        orbit = shoot(ExactFlow(piecewise_system(model, U, hinge)), sim.x[-1], 1.0 / f)
-        assert orbit.converged and orbit.stable, (U, r0, orbit.reason, orbit.max_modulus)
-        assert orbit.theta_peak == pytest.approx(a, rel=1e-3)
-        assert 1.0 / orbit.period == pytest.approx(f, rel=1e-3)
-
-
-@pytest.mark.xfail(strict=True, reason="the map's LCO 3 at 210 m/s from 2 delta (2.66 delta, 80.89 Hz; the case's 2.4 delta response too) "
-                   "is a stable sheet of LCO 3 (2.55-2.69 delta over 205.9-211.2 m/s by shooting) beside the "
-                   "traced branch's 2.24 delta: the branches stage does not trace it")
-def test_reference_wing_every_map_lco_on_a_traced_branch(wing_run):
-    """Every LCO cell of the reference wing's map on a traced harmonic-balance branch."""
-    wing, _, res = wing_run
-    assert _map_lcos_off_branches(wing, res, n_min=20, stability=False) == []
+    sim = simulate(model, 210.0, hinge, model.flap_initial_state(2.4 * wing.freeplay_rad), 2.0)
+    orbit = shoot(ExactFlow(piecewise_system(model, 210.0, hinge)), sim.x[-1], 1 / 80.9)
+    assert orbit.converged and orbit.stable, orbit.reason
+    stable = sorted((p for p in b["points"] if p["exact_orbit"] and p["stable"]), key=lambda p: p["speed"])
+    U = np.array([p["speed"] for p in stable])
+    assert U[0] < 210.0 < U[-1]
+    peak = np.interp(210.0, U, [p["theta_peak"] for p in stable])
+    freq = np.interp(210.0, U, [p["frequency_hz"] for p in stable])
+    assert peak == pytest.approx(orbit.theta_peak, rel=1e-4)
+    assert freq == pytest.approx(1.0 / orbit.period, rel=1e-4)
 
 
 def _hb_branches(res) -> list:
@@ -151,7 +157,8 @@ def test_reference_wing_branches_stage(wing_run):
     ended above 1 % (stalled: a larger H no closer, or at its end) and the branch kept is
     the closest of those traced to their ends (of all, where none was); the H tried are
     recorded. LCO 1 (near grazing over much of its length) stays at 1.28 % at H = 63,
-    the end of its ladder (docs/nonlinear.md); the others converge. The model is valid
+    the end of its ladder, and LCO 3's isola (seeded by a time response) at 4.6 %,
+    stalled at H = 51 (docs/nonlinear.md); the others converge. The model is valid
     at every speed (flutter.validity), so no branch ends at a window where it is not and
     the lowest-speed summary has no such warning."""
     _, out, res = wing_run
