@@ -171,19 +171,19 @@ def test_lco1_symmetry_breaking_pitchfork(wing, reference_wing_rfa):
     assert np.linalg.norm(xT - asym.state0) <= 1e-6 * np.linalg.norm(asym.state0)
 
 
-@pytest.fixture(scope="module", params=["bae2004_wing_freeplay", "bae2004_wing_bilinear"])
-def flutter_mode(request, wing):
-    """(case, hinge law, branch): the flutter-mode family of a wing case traced with H by
-    convergence (the case's default), once per case."""
+@pytest.fixture(scope="module")
+def flutter_mode_bilinear(wing):
+    """(case, hinge law, branch): the flutter-mode family of cases/bae2004_wing_bilinear.yaml
+    (the reference wing's model.npz, its hinge law) traced with H by convergence (the
+    case's default)."""
     from dataclasses import replace
     from pathlib import Path
     from lco_continuation.cases import load_case
     from lco_continuation.nonlinear.describing import describing_function_branches
-    case = load_case(Path(__file__).resolve().parents[2] / "cases" / f"{request.param}.yaml")
-    model, hinge, _, df = wing
-    if case.hinge.stiffness_ratio:
-        hinge = case.hinge_law()
-        df = describing_function_branches(model, hinge, case.flight.speeds.values(), amplitude_max=20.0)
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "bae2004_wing_bilinear.yaml")
+    model = wing[0]
+    hinge = case.hinge_law()
+    df = describing_function_branches(model, hinge, case.flight.speeds.values(), amplitude_max=20.0)
     fam = min(df.families, key=lambda f: abs(np.median(f.frequency_hz) - 30.0))
     brs, _ = trace_branches(model, hinge, case.flight.speeds.values(),
                             TraceOptions(harmonics=None), df=replace(df, families=(fam,)))
@@ -191,33 +191,65 @@ def flutter_mode(request, wing):
     return case, hinge, brs[0]
 
 
-def test_flutter_mode_branch_harmonic_convergence(flutter_mode):
-    """Harmonic convergence on the wing's bending-torsion flutter-mode family (about 30 Hz,
-    born at the linear flutter speed with the full hinge stiffness), free-play and
-    bilinear a = 0.1 (the same model.npz; the hinge law differs): the 1.2 kHz hinge
-    mode is about the 40th harmonic of this LCO, so H = 27 leaves the balance more than
-    1 % off the exact orbits and the convergence ladder goes on past it (docs/nonlinear.md:
-    the case's run keeps H = 51, 0.87 % off, for a = 0 and H = 63, 4.6 % off over a branch
-    to the amplitude limit, for a = 0.1, where the seeds at H = 27 are 1.8 % off: large
-    orbits excite the hinge mode more): the branch kept is within 1 % or the closest of
-    those traced, and its reported values are the exact orbits' (at 97 % of its points or
-    more)."""
-    from lco_continuation.hb.tracing import hb_error
-    _, _, b = flutter_mode
-    assert b.has_exact_orbit.mean() >= 0.97
-    rec = b.harmonic_convergence
-    tried = {r["harmonics"]: r.get("branch_error", r.get("seed_error")) for r in rec}
-    assert b.harmonics > 27
+def _flutter_mode_of_run(res) -> dict:
+    """The flutter-mode branch (about 30 Hz) of a run's results.json."""
+    hb = [b for b in res["branches"] if b["method"] == "harmonic_balance"]
+    return min(hb, key=lambda b: abs(np.median([p["frequency_hz"] for p in b["points"]]) - 30.0))
+
+
+def _check_flutter_mode_ladder(harmonics, exact_fraction, record, error):
+    """The flutter-mode branch's harmonic ladder (see the two tests below)."""
+    assert exact_fraction >= 0.97
+    tried = {r["harmonics"]: r.get("branch_error", r.get("seed_error")) for r in record}
+    assert harmonics > 27
     assert 27 in tried and tried[27] > 0.01
-    traced = [r["branch_error"] for r in rec if r.get("branch_error") is not None]
-    assert hb_error(b) <= 0.01 or hb_error(b) == min(traced)
+    traced = [r["branch_error"] for r in record if r.get("branch_error") is not None]
+    assert error <= 0.01 or error == min(traced)
 
 
-def test_flutter_mode_branch_reaches_the_flutter_limit(flutter_mode):
-    """The flutter limit on the flutter-mode family: theta_peak grows towards the
-    amplitude bound (20 delta) as the speed approaches the linear flutter speed with the
-    full stiffness (root locus 275.26 m/s, the flutter stage of the case)."""
-    _, hinge, b = flutter_mode
-    top = int(np.argmax(b.theta_peak))
-    assert b.theta_peak[top] >= 15 * hinge.freeplay
-    assert b.speed[top] == pytest.approx(275.26, rel=0.002)
+def test_flutter_mode_branch_harmonic_convergence(flutter_mode_bilinear):
+    """Harmonic convergence on the wing's bending-torsion flutter-mode family (about 30 Hz,
+    born at the linear flutter speed with the full hinge stiffness), bilinear a = 0.1:
+    the 1.2 kHz hinge mode is about the 40th harmonic of this LCO, so H = 27 leaves the
+    balance more than 1 % off the exact orbits and the convergence ladder goes on past it
+    (docs/nonlinear.md: the case's run keeps H = 63, 4.6 % off over a branch to the
+    amplitude limit, where the seeds at H = 27 are 1.8 % off: large orbits excite the
+    hinge mode more): the branch kept is within 1 % or the closest of those traced, and
+    its reported values are the exact orbits' (at 97 % of its points or more)."""
+    from lco_continuation.hb.tracing import hb_error
+    _, _, b = flutter_mode_bilinear
+    _check_flutter_mode_ladder(b.harmonics, float(b.has_exact_orbit.mean()), b.harmonic_convergence, hb_error(b))
+
+
+def test_flutter_mode_branch_harmonic_convergence_free_play(reference_wing_run):
+    """The same on the free-play case, read from its whole run (tests/conftest.py; the
+    branches stage traces the family as the test above does): the case keeps H = 51,
+    0.87 % off."""
+    _, _, res = reference_wing_run
+    b = _flutter_mode_of_run(res)
+    c = b["exact_orbits"]
+    _check_flutter_mode_ladder(b["harmonics"], c["with_orbit"] / c["points"], b["harmonic_convergence"],
+                               b["hb_theta_peak_error"])
+
+
+def _check_flutter_limit(speed, theta_peak, freeplay):
+    top = int(np.argmax(theta_peak))
+    assert theta_peak[top] >= 15 * freeplay
+    assert speed[top] == pytest.approx(275.26, rel=0.002)
+
+
+def test_flutter_mode_branch_reaches_the_flutter_limit(flutter_mode_bilinear):
+    """The flutter limit on the flutter-mode family (bilinear a = 0.1): theta_peak grows
+    towards the amplitude bound (20 delta) as the speed approaches the linear flutter
+    speed with the full stiffness (root locus 275.26 m/s, the flutter stage of the
+    case)."""
+    _, hinge, b = flutter_mode_bilinear
+    _check_flutter_limit(b.speed, b.theta_peak, hinge.freeplay)
+
+
+def test_flutter_mode_branch_reaches_the_flutter_limit_free_play(reference_wing_run):
+    """The same on the free-play case's run."""
+    case, _, res = reference_wing_run
+    b = _flutter_mode_of_run(res)
+    _check_flutter_limit(np.array([p["speed"] for p in b["points"]]),
+                         np.array([p["theta_peak"] for p in b["points"]]), case.freeplay_rad)

@@ -60,6 +60,10 @@ PLATE_MODES_HZ = [4.345702, 17.07300, 27.12146, 56.37861, 76.38702, 100.1968, 11
 PLATE_FLUTTER = (16.603, 11.324)                   # m/s, Hz
 PLATE_DIVERGENCE = 21.942                          # m/s
 
+#: one pytest-xdist worker for the module, so that each module fixture (the open-jet
+#: plate's flutter run: about 1 min) is built once per session, not once per worker
+pytestmark = pytest.mark.xdist_group("nastran_decks")
+
 
 def _frequencies(path, n):
     case = load_case(path)
