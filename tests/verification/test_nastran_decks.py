@@ -61,7 +61,7 @@ PLATE_FLUTTER = (16.603, 11.324)                   # m/s, Hz
 PLATE_DIVERGENCE = 21.942                          # m/s
 
 #: one pytest-xdist worker for the module, so that each module fixture (the open-jet
-#: plate's flutter run: about 1 min) is built once per session, not once per worker
+#: plate's flutter run: about 1 min) is built once per pytest run, not once per worker
 pytestmark = pytest.mark.xdist_group("nastran_decks")
 
 
