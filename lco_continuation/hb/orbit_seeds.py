@@ -7,8 +7,8 @@ one of its orbits (from a time response, solved by shooting: stages/branches.py)
 theta's Fourier coefficients seed the balance at the orbit's speed; the balance is
 corrected there with H harmonics (the case's, or the first of the ladder whose balance
 is within 0.5 % of the orbit's theta_peak) and continued both ways, and its exact orbits
-read as for any family (:func:`.tracing._to_lco`). A seed whose corrected point lies on
-a branch already traced is reported as such, not traced again.
+read as for any family (:func:`.tracing._to_lco`). A seed whose orbit lies on a branch
+already traced (:func:`holds_orbit`) is reported as such, not traced again.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import numpy as np
 
 from ..continuation import correct
 from . import fourier
-from .families import HARMONICS_LADDER, _stalled, chosen_harmonics, landed
+from .families import HARMONICS_LADDER, _stalled, chosen_harmonics
 from .tracing import LCOBranch, TraceOptions, _Tracer, _to_lco, hb_error
 
 #: the balance's theta_peak within this of the seeding orbit's picks H (as a family's
@@ -94,6 +94,32 @@ def seeded_balance(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions,
     return found, f"H = {found[0].opts.harmonics}, theta_peak within {err:.2%} of the orbit's", tuple(record)
 
 
+#: a seeding orbit lies on a branch whose theta_peak and frequency, interpolated at its
+#: speed, are both within this of its own (the criterion that matches a time response's
+#: LCO to a branch: simulate.classify.match_branch)
+ON_BRANCH_TOLERANCE = 0.01
+
+
+def holds_orbit(branch: LCOBranch, seed: OrbitSeed, tol: float = ON_BRANCH_TOLERANCE) -> bool:
+    """Does ``branch`` pass through the seed's orbit: a step between two of its points
+    that brackets the seed's speed, with theta_peak (the exact orbits' where known) and
+    frequency interpolated there both within ``tol`` of the orbit's? (Not the family
+    seeds' test, :func:`.families.landed`, in theta1 and frequency: on the wing with
+    a = 0.1 two LCO 3 orbits at 210 m/s pass it, their theta_peak 1.90 and 2.01 delta.)"""
+    U = np.asarray(branch.speed, float)
+    if U.size < 2:
+        return False
+    f, a = np.asarray(branch.frequency_hz, float), np.asarray(branch.theta_peak, float)
+    s0, s1 = U[:-1], U[1:]
+    inside = (np.minimum(s0, s1) <= seed.speed) & (seed.speed <= np.maximum(s0, s1))
+    span = np.where(s1 != s0, s1 - s0, 1.0)
+    w = np.where(s1 != s0, (seed.speed - s0) / span, 0.0)
+    fb, ab = (1 - w) * f[:-1] + w * f[1:], (1 - w) * a[:-1] + w * a[1:]
+    with np.errstate(invalid="ignore"):
+        near = (np.abs(fb * seed.period - 1) <= tol) & (np.abs(ab / seed.theta_peak - 1) <= tol)
+    return bool(np.any(inside & near))
+
+
 def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions, out: Sequence[LCOBranch],
                      bid: int, ladder: Sequence[int] = HARMONICS_LADDER) -> Tuple[Optional[LCOBranch], SeedOutcome]:
     """The branch through the orbit ``seed`` (id ``bid``), continued both ways in speed,
@@ -101,14 +127,14 @@ def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOption
     Where ``options.harmonics`` is None, H starts at the seed's (:func:`seeded_balance`)
     and climbs ``ladder`` while the branch is not within 1 % of its exact orbits, as a
     family's does (:func:`.families.chosen_harmonics`, :func:`.families._stalled`)."""
+    on = [b.id for b in out if holds_orbit(b, seed)]
+    if on:
+        return None, SeedOutcome(seed.label, on[0], False, f"lies on branch {on[0]} (theta_peak and "
+                                 f"frequency within {ON_BRANCH_TOLERANCE:.0%} at {seed.speed:g} m/s)")
     found, text, record = seeded_balance(model, hinge, speeds, seed, options, ladder)
     if found is None:
         return None, SeedOutcome(seed.label, None, False, text)
     tr, hb, u, p = found
-    point = (hb.speed_at(p), hb.theta1(u), hb.omega(u) / 2 / np.pi)
-    on = [b.id for b in out if landed([b], [point], speeds)]
-    if on:
-        return None, SeedOutcome(seed.label, on[0], False, f"lies on branch {on[0]} ({text})")
     H0 = tr.opts.harmonics
     Hs = [H0] if options.harmonics is not None else [H for H in ladder if H >= H0]
     cands, record, exact_cache, why = [], list(record), {}, ""
