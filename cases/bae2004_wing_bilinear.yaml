@@ -47,6 +47,9 @@ flight:
   mach: 0.7
   density: 1.23
   speeds: {start: 10.0, stop: 300.0, step: 5.0}   # to above the linear flutter speed (~276 m/s at K_theta = 3000)
+branches:
+  seeds:                    # LCO 3's isola at 210 m/s (2.01 delta, 80.8 Hz), which no describing-function family reaches
+    - {speed: 210.0, theta0_over_delta: 2.0}
 simulate:                   # the study's quoted time responses, a = 0.1 (Bae, Inman & Lee 2004, Figs. 14-19)
   - {speed: 150.0, theta0_over_delta: 1.0, duration: 2.0}   # LCO 2, about 60 Hz, for 125-175 m/s regardless of theta0
   - {speed: 150.0, theta0_over_delta: 3.0, duration: 2.0}   # the same

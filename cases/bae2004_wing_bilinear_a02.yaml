@@ -47,6 +47,9 @@ flight:
   mach: 0.7
   density: 1.23
   speeds: {start: 10.0, stop: 300.0, step: 5.0}   # to above the linear flutter speed (~276 m/s at K_theta = 3000)
+branches:
+  seeds:                    # LCO 3's isola at 200 m/s (1.64 delta, 80.3 Hz), which no describing-function family reaches
+    - {speed: 200.0, theta0_over_delta: 1.0}
 simulate:                   # a = 0.2: LCO 1, LCO 2 and the unstable LCO absent (Bae, Inman & Lee 2004)
   - {speed: 160.0, theta0_over_delta: 1.0, duration: 2.0}   # at a = 0: LCO 1 at 20.0 Hz
   - {speed: 160.0, theta0_over_delta: 3.2, duration: 2.0}   # at a = 0: LCO 2 at 60.9 Hz
