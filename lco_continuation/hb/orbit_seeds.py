@@ -123,7 +123,8 @@ def holds_orbit(branch: LCOBranch, seed: OrbitSeed, tol: float = ON_BRANCH_TOLER
 def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions, out: Sequence[LCOBranch],
                      bid: int, ladder: Sequence[int] = HARMONICS_LADDER) -> Tuple[Optional[LCOBranch], SeedOutcome]:
     """The branch through the orbit ``seed`` (id ``bid``), continued both ways in speed,
-    unless its balance point lies on a branch of ``out``: ``(branch or None, outcome)``.
+    unless the orbit lies on a branch of ``out`` (:func:`holds_orbit`): ``(branch or
+    None, outcome)``.
     Where ``options.harmonics`` is None, H starts at the seed's (:func:`seeded_balance`)
     and climbs ``ladder`` while the branch is not within 1 % of its exact orbits, as a
     family's does (:func:`.families.chosen_harmonics`, :func:`.families._stalled`)."""
