@@ -34,6 +34,23 @@ def basis_frequencies(harmonics: int):
     return n, sine
 
 
+@lru_cache(maxsize=None)
+def free_index(harmonics: int) -> np.ndarray:
+    """Indices of q that are the balance's unknowns: all but b_1 (read only, cached)."""
+    idx = np.arange(n_coefficients(harmonics))
+    free = idx[idx != 2]
+    free.setflags(write=False)
+    return free
+
+
+def from_unknowns(u, harmonics: int, scale: float) -> np.ndarray:
+    """q (2H + 1) from the balance's scaled unknowns ``u`` (q without b_1, which the
+    phase condition sets to 0, divided by ``scale``; omega last)."""
+    q = np.zeros(n_coefficients(harmonics))
+    q[free_index(harmonics)] = np.asarray(u, float)[:-1] * scale
+    return q
+
+
 def sample_matrix(harmonics: int, tau) -> np.ndarray:
     """E (len(tau), 2H + 1): theta(tau) = E @ q."""
     tau = np.asarray(tau, float)

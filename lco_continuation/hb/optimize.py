@@ -34,6 +34,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..continuation import ContinuationOptions, correct
+from . import fourier
 from .problem import HarmonicBalance
 
 
@@ -302,6 +303,4 @@ def _branch_seed(branch):
 def _theta_coefficients(branch, u) -> np.ndarray:
     """Theta's coefficients q (rad) of the branch's continuation unknowns ``u`` (scaled
     by delta, b_1 = 0 left out, omega last)."""
-    q = np.zeros(2 * branch.harmonics + 1)
-    q[np.array([i for i in range(q.size) if i != 2])] = u[:-1] * branch.freeplay
-    return q
+    return fourier.from_unknowns(u, branch.harmonics, branch.freeplay)

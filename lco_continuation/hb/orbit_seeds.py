@@ -18,6 +18,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from ..continuation import correct
+from ..simulate.classify import BranchCurve, Response, match_branch
 from . import fourier
 from .families import HARMONICS_LADDER, _stalled, chosen_harmonics
 from .tracing import LCOBranch, TraceOptions, _Tracer, _to_lco, hb_error
@@ -101,23 +102,18 @@ ON_BRANCH_TOLERANCE = 0.01
 
 
 def holds_orbit(branch: LCOBranch, seed: OrbitSeed, tol: float = ON_BRANCH_TOLERANCE) -> bool:
-    """Does ``branch`` pass through the seed's orbit: a step between two of its points
-    that brackets the seed's speed, with theta_peak (the exact orbits' where known) and
-    frequency interpolated there both within ``tol`` of the orbit's? (Not the family
+    """Does ``branch`` pass through the seed's orbit: theta_peak (the exact orbits' where
+    known) and frequency, interpolated at the seed's speed between two of its points,
+    both within ``tol`` of the orbit's (simulate.classify.match_branch)? (Not the family
     seeds' test, :func:`.families.landed`, in theta1 and frequency: on the wing with
     a = 0.1 two LCO 3 orbits at 210 m/s pass it, their theta_peak 1.90 and 2.01 delta.)"""
-    U = np.asarray(branch.speed, float)
-    if U.size < 2:
-        return False
-    f, a = np.asarray(branch.frequency_hz, float), np.asarray(branch.theta_peak, float)
-    s0, s1 = U[:-1], U[1:]
-    inside = (np.minimum(s0, s1) <= seed.speed) & (seed.speed <= np.maximum(s0, s1))
-    span = np.where(s1 != s0, s1 - s0, 1.0)
-    w = np.where(s1 != s0, (seed.speed - s0) / span, 0.0)
-    fb, ab = (1 - w) * f[:-1] + w * f[1:], (1 - w) * a[:-1] + w * a[1:]
-    with np.errstate(invalid="ignore"):
-        near = (np.abs(fb * seed.period - 1) <= tol) & (np.abs(ab / seed.theta_peak - 1) <= tol)
-    return bool(np.any(inside & near))
+    curve = BranchCurve(None, None, np.asarray(branch.speed, float), np.asarray(branch.frequency_hz, float),
+                        np.asarray(branch.theta_peak, float), (None,) * len(branch.speed))
+    f = 1.0 / seed.period
+    orbit = Response(response="lco", frequency_hz=f, frequencies_hz=(f,), period=seed.period, fundamental_hz=f,
+                     period_multiple=1, theta_peak=seed.theta_peak, amplitude_trend=0.0, window=(0.0, 0.0),
+                     reason="the seeding orbit")
+    return match_branch(orbit, seed.speed, [curve], tolerance=tol) is not None
 
 
 def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions, out: Sequence[LCOBranch],

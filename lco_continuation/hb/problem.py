@@ -108,14 +108,11 @@ class HarmonicBalance:
 
     @cached_property
     def _free(self):
-        idx = np.arange(self.n_q)
-        return idx[idx != 2]
+        return fourier.free_index(self.harmonics)
 
     def coefficients(self, u) -> np.ndarray:
         """q (2H + 1, rad) from scaled unknowns u."""
-        q = np.zeros(self.n_q)
-        q[self._free] = np.asarray(u, float)[:-1] * self.theta_scale
-        return q
+        return fourier.from_unknowns(u, self.harmonics, self.theta_scale)
 
     def omega(self, u) -> float:
         """rad/s"""

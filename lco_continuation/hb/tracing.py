@@ -21,6 +21,7 @@ import numpy as np
 from ..continuation import ContinuationOptions, End, Event, continuation_both_ways
 from ..continuation.algorithm import correct
 from .exact import ExactFamily, exact_family, exact_options, exact_points, exact_specials, speeds_of
+from . import fourier
 from .problem import DEFAULT_HARMONICS, SPEED, HarmonicBalance
 
 
@@ -479,12 +480,7 @@ def trace_in_parameter(model, hinge, speed_branches: Sequence[LCOBranch], parame
 def _coeffs(cb, i, hinge, options):
     """theta's coefficients q at point i of a speed branch (the continuation stores
     them scaled by delta)."""
-    delta = float(np.max(np.abs(hinge.breakpoints)))
-    u = cb.u[i]
-    q = np.zeros(2 * options.harmonics + 1)
-    free = np.array([k for k in range(q.size) if k != 2])
-    q[free] = u[:-1] * delta
-    return q
+    return fourier.from_unknowns(cb.u[i], options.harmonics, float(np.max(np.abs(hinge.breakpoints))))
 
 
 def _omega(cb, i):

@@ -275,22 +275,7 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
         return Response(response="decay", theta_peak=peak,
                         reason=f"amplitude falls {np.exp(-trend):.3g}x over the window", **base)
     if sim.breakpoints.size and not np.any(sim.switch_times >= t0):
-        # no switch: the motion is linear (one region of the hinge law), so it is not a
-        # limit cycle; it decays or grows with that region's linear system
-        where = "no switch in the window"
-        if system is not None:
-            region = int(np.searchsorted(np.asarray(system.breakpoints, float), th[-1]))
-            sigma = float(np.linalg.eigvals(system.A[region]).real.max())
-            where += f", linear in region {region} (max Re lambda = {sigma:.3g} 1/s)"
-            if sigma < 0:
-                return Response(response="decay", theta_peak=peak, reason=where, **base)
-        if trend > 0:
-            return Response(response="divergent", theta_peak=peak,
-                            reason=where + f"; theta grows {np.exp(trend):.3g}x over the window",
-                            **base)
-        return Response(response="decay", theta_peak=peak,
-                        reason=where + f"; theta does not grow ({np.exp(trend):.3g}x over the "
-                                       f"window)", **base)
+        return _linear_response(system, th[-1], trend, peak, base)
     amp = rng / 2
     prom = o.prominence * rng
     tmax, vmax = _extrema(tw, yw, prom)
@@ -301,10 +286,7 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
         return Response(response="aperiodic", theta_peak=peak,
                         reason=f"only {tmax.size} maxima in the window: record too short to "
                                f"test repetition", **base)
-    found = _period_test(tmax, vmax, tmin, vmin, amp, o)
-    unit = "maxima"
-    if found is None and fdom:
-        found, unit = _signal_period_test(tw, yw, fdom, amp, o), "periods"
+    found, unit = _repetition(tw, yw, (tmax, vmax, tmin, vmin), fdom, amp, o)
     if found is None:
         return Response(response="aperiodic", theta_peak=peak,
                         reason=f"no repetition within {o.max_multiple} maxima"
@@ -319,6 +301,35 @@ def classify(sim, system=None, options: ClassifierOptions = ClassifierOptions())
     what = _repeat_text(unit, p, fdom, tmax.size * T / (t1 - t0))
     return Response(response=kind, theta_peak=peak,
                     reason=f"repeats after {what} (mismatch {err:.1e})", **base)
+
+
+def _linear_response(system, theta_end: float, trend: float, peak: float, base: dict) -> Response:
+    """The verdict on a window without a switch: the motion is linear (one region of the
+    hinge law), so it is not a limit cycle; it decays or grows with that region's
+    linear system (its eigenvalues where ``system`` is given, else theta's trend)."""
+    where = "no switch in the window"
+    if system is not None:
+        region = int(np.searchsorted(np.asarray(system.breakpoints, float), theta_end))
+        sigma = float(np.linalg.eigvals(system.A[region]).real.max())
+        where += f", linear in region {region} (max Re lambda = {sigma:.3g} 1/s)"
+        if sigma < 0:
+            return Response(response="decay", theta_peak=peak, reason=where, **base)
+    if trend > 0:
+        return Response(response="divergent", theta_peak=peak,
+                        reason=where + f"; theta grows {np.exp(trend):.3g}x over the window", **base)
+    return Response(response="decay", theta_peak=peak,
+                    reason=where + f"; theta does not grow ({np.exp(trend):.3g}x over the window)", **base)
+
+
+def _repetition(tw, yw, extrema, f_dom, amp, o):
+    """``((p, period, mismatch) or None, unit)``: the maxima test (:func:`_period_test`
+    on ``extrema`` = (tmax, vmax, tmin, vmin), unit "maxima"), else theta's own
+    repetition after periods of the dominant frequency (:func:`_signal_period_test`,
+    unit "periods")."""
+    found = _period_test(*extrema, amp, o)
+    if found is None and f_dom:
+        return _signal_period_test(tw, yw, f_dom, amp, o), "periods"
+    return found, "maxima"
 
 
 def _repeat_text(unit: str, p: int, f_dom, maxima_per_period: float) -> str:
