@@ -114,6 +114,12 @@ class ExactBranch:
         return np.maximum(np.abs(self.theta_min), np.abs(self.theta_max))
 
     @property
+    def closed_loop(self) -> bool:
+        """Both ends returned to orbits the branch traced itself: a closed loop (an
+        isola) traced round, its ends on its own chords."""
+        return all(end is BranchEnd.CLOSED_LOOP for end, _ in self.ends)
+
+    @property
     def max_modulus(self) -> np.ndarray:
         return np.array([f.max_modulus for f in self.floquet])
 

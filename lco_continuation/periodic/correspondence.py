@@ -8,7 +8,9 @@ free ends on the exact branch, either orientation: Sakoe & Chiba, IEEE Trans. AS
 1978): the sum over the approximate points of their distances to their matched exact
 points is least over all matches that keep the order of both. Where a branch has several
 sheets at one parameter value (folds close together), the order along the curve tells
-them apart where a nearest-point rule cannot.
+them apart where a nearest-point rule cannot. An exact branch that is a closed loop (an
+isola traced round) is matched as if traversed twice, so that an approximate isola that
+starts elsewhere on the loop keeps its order too.
 
 At its matched place each point's orbit is solved by Newton at the point's own parameter
 from an interval of the exact branch that brackets it (same sheet, same switching
@@ -106,13 +108,31 @@ def orbits_along(branch, values, peaks, periods, value_scale: float, peak_scale:
         return [_unbounded(branch, v) for v in values]
     P = np.column_stack([values / value_scale, peaks / peak_scale])
     E = np.column_stack([branch.value / value_scale, branch.theta_peak / peak_scale])
-    match, _ = align(P, E)
-    significant = _significant_intervals(E)
     out = []
-    for j, i in enumerate(match):
+    for j, (i, k) in enumerate(matches(P, E, branch.closed_loop, window)):
+        out.append(_at_match(branch, i, k, P[j], values[j], peaks[j], periods[j], E, tol))
+    return out
+
+
+def matches(points, curve, closed: bool = False, window: int = 2) -> List[Tuple[int, np.ndarray]]:
+    """Per point of ``points`` (n, 2) its match on the polyline ``curve`` (m, 2) by
+    :func:`align` and the curve's intervals within ``window`` significant ones of it:
+    ``[(i, k), ...]`` (interval k joins points k and k + 1). A ``closed`` curve (a loop
+    traced round) is matched against itself traversed twice, with the laps' junction
+    (its last point to its first) not an interval: the approximate branch, an isola
+    started elsewhere, may pass the curve's first point once, and a window reaches
+    across the junction."""
+    m = len(curve)
+    laps = 2 if closed else 1
+    doubled = np.vstack([curve] * laps)
+    match, _ = align(points, doubled)
+    significant = _significant_intervals(doubled)
+    significant[m - 1:-1:m] = False
+    out = []
+    for i in match:
         lo, hi = _window(significant, int(i), window)
-        at = _at_match(branch, int(i), lo, hi, P[j], values[j], peaks[j], periods[j], E, tol)
-        out.append(at)
+        k = np.arange(lo, hi)
+        out.append((int(i) % m, k[k % m != m - 1] % m))
     return out
 
 
@@ -148,11 +168,10 @@ def _window(significant, i: int, window: int) -> Tuple[int, int]:
     return lo, hi
 
 
-def _at_match(branch, i, lo, hi, point, value, peak, period, E, tol) -> OrbitAt:
+def _at_match(branch, i, k, point, value, peak, period, E, tol) -> OrbitAt:
     """The orbit for one point matched to the exact branch's point ``i``, from the
-    branch's intervals between its points ``lo`` and ``hi``."""
+    branch's intervals ``k`` (interval k: points k and k + 1)."""
     distance = float(np.hypot(*(E[i] - point)))
-    k = np.arange(lo, hi)
     k = k[branch.piece[k] == branch.piece[k + 1]]
     v = branch.value
     brk = k[(v[k] - value) * (v[k + 1] - value) <= 0]
@@ -296,10 +315,13 @@ def nearest_special(branch, value: float, types: Optional[Sequence[str]] = ("fol
 
 def _end_nearer(branch, value: float) -> bool:
     """An end of ``branch`` lies nearer to ``value`` than any of its folds (or it has no
-    points)."""
+    points). A closed loop's ends are not ends: its points there are orbits of the loop
+    traced twice, so a fold of the loop always bounds it."""
     if not len(branch):
         return True
     fold = nearest_special(branch, value)
+    if fold is not None and branch.closed_loop:
+        return False
     v_end = min((branch.value[0], branch.value[-1]), key=lambda v: abs(v - value))
     return fold is None or abs(fold.value - value) > abs(v_end - value)
 

@@ -95,3 +95,45 @@ def test_an_exact_branch_without_points_says_how_it_ended():
     for at in out:
         assert at.orbit is None and at.reason == ("the exact branch has no points (start_failed: Newton "
                                                   "residual 3e-02 after 12 iterations)")
+
+
+def _thin_loop(s):
+    """A closed curve in (value, peak): two sheets 0.04 apart in peak joined by folds at
+    value -1 and 1 (the shape of an isola between two folds, in the normalised plane);
+    the upper sheet where sin(s) > 0."""
+    return np.column_stack([np.cos(s), 0.2 * np.cos(s) + 0.02 * np.sin(s)])
+
+
+def _sheet_kept(s_matched, s_points, away: float = 0.3):
+    """Whether each point away from the folds (|sin s| > ``away``) is matched on its own
+    sheet."""
+    far = np.abs(np.sin(s_points)) > away
+    return np.sign(np.sin(s_matched[far])) == np.sign(np.sin(s_points[far]))
+
+
+def test_closed_loop_matched_across_its_first_point():
+    """An exact loop traced from one place and an approximate isola from another, its
+    sheets moved up by 0.025 sin(s)^2 (more than half their spacing: the nearest-point
+    rule puts the lower sheet's points on the upper one). Matched as a closed curve,
+    every point away from the folds lands on its own sheet and its window holds its
+    match's intervals, across the laps' junction; matched as an open curve, the order
+    of the two starts cannot be kept and points land on the wrong sheet."""
+    from lco_continuation.periodic.correspondence import matches
+    s_exact = 4.0 + np.linspace(0.0, 2 * np.pi, 201)[:-1]
+    exact = _thin_loop(s_exact)
+    s_pts = 1.0 + np.linspace(0.0, 2 * np.pi, 80)[:-1]
+    pts = _thin_loop(s_pts) + np.column_stack([0 * s_pts, 0.025 * np.sin(s_pts) ** 2])
+    nearest = np.argmin(np.hypot(*(pts[:, None, :] - exact[None, :, :]).transpose(2, 0, 1)), axis=1)
+    assert not _sheet_kept(s_exact[nearest], s_pts).all()
+    got = matches(pts, exact, closed=True)
+    place = np.array([i for i, _ in got])
+    assert _sheet_kept(s_exact[place], s_pts).all()
+    for i, k in got:
+        assert k.min() >= 0 and k.max() <= len(exact) - 2          # the junction is no interval
+        assert i in k or i - 1 in k
+    # a point at the exact curve's last point: its window goes on across the junction
+    # to the first intervals
+    ((i, k),) = matches(exact[-1:], exact, closed=True)
+    assert i == len(exact) - 1 and set(k) == {len(exact) - 3, len(exact) - 2, 0, 1}
+    open_place = np.array([i for i, _ in matches(pts, exact, closed=False)])
+    assert not _sheet_kept(s_exact[open_place], s_pts).all()
