@@ -9,8 +9,8 @@ free ends on the exact branch, either orientation: Sakoe & Chiba, IEEE Trans. AS
 points is least over all matches that keep the order of both. Where a branch has several
 sheets at one parameter value (folds close together), the order along the curve tells
 them apart where a nearest-point rule cannot. An exact branch that is a closed loop (an
-isola traced round) is matched as if traversed twice, so that an approximate isola that
-starts elsewhere on the loop keeps its order too.
+isola traced round) is cut where the approximate branch starts and matched over one lap,
+so that an approximate isola that starts elsewhere on the loop keeps its order too.
 
 At its matched place each point's orbit is solved by Newton at the point's own parameter
 from an interval of the exact branch that brackets it (same sheet, same switching
@@ -118,14 +118,15 @@ def matches(points, curve, closed: bool = False, window: int = 2) -> List[Tuple[
     """Per point of ``points`` (n, 2) its match on the polyline ``curve`` (m, 2) by
     :func:`align` and the curve's intervals within ``window`` significant ones of it:
     ``[(i, k), ...]`` (interval k joins points k and k + 1). A ``closed`` curve (a loop
-    traced round) is matched against itself traversed twice, with the laps' junction
-    (its last point to its first) not an interval: the approximate branch, an isola
-    started elsewhere, may pass the curve's first point once, and a window reaches
-    across the junction."""
+    traced round) is matched over one lap from a cut of it (:func:`_loop_match`): the
+    approximate branch, an isola started elsewhere, passes the curve's first point; the
+    laps' junction (the curve's last point to its first) is no interval, and a window
+    reaches across it."""
     m = len(curve)
-    laps = 2 if closed else 1
-    doubled = np.vstack([curve] * laps)
-    match, _ = align(points, doubled)
+    if closed:
+        doubled, match = np.vstack([curve, curve]), _loop_match(points, curve)
+    else:
+        doubled, match = curve, align(points, curve)[0]
     significant = _significant_intervals(doubled)
     significant[m - 1:-1:m] = False
     out = []
@@ -134,6 +135,23 @@ def matches(points, curve, closed: bool = False, window: int = 2) -> List[Tuple[
         k = np.arange(lo, hi)
         out.append((int(i) % m, k[k % m != m - 1] % m))
     return out
+
+
+def _loop_match(points, curve, cuts: int = 8) -> np.ndarray:
+    """The match of ``points`` on the closed ``curve`` as indices into the curve
+    traversed twice, spanning one lap at most (each exact orbit matched on one sheet
+    only): the loop cut before each of the ``cuts`` places along it nearest to the first
+    point (local minima of the distance, one per sheet that passes it), each cut curve
+    matched by :func:`align`, the least summed distance kept."""
+    m = len(curve)
+    d = np.hypot(*(curve - points[0]).T)
+    local = np.flatnonzero((d <= np.roll(d, 1)) & (d <= np.roll(d, -1)))
+    best = None
+    for s in local[np.argsort(d[local], kind="stable")][:cuts]:
+        idx, cost = align(points, np.roll(curve, -s, axis=0))
+        if best is None or cost < best[1]:
+            best = (idx + s, cost)
+    return best[0]
 
 
 def _significant_intervals(E, fraction: float = 0.1) -> np.ndarray:

@@ -137,3 +137,17 @@ def test_closed_loop_matched_across_its_first_point():
     assert i == len(exact) - 1 and set(k) == {len(exact) - 3, len(exact) - 2, 0, 1}
     open_place = np.array([i for i, _ in matches(pts, exact, closed=False)])
     assert not _sheet_kept(s_exact[open_place], s_pts).all()
+
+
+def test_closed_loop_match_takes_each_sheet_once():
+    """An approximate isola much thinner than the exact loop and lying along its upper
+    sheet (both its sheets nearer that sheet than the lower one): matched over one lap,
+    its lower sheet still lands on the exact lower sheet, not on the upper one a second
+    time."""
+    from lco_continuation.periodic.correspondence import matches
+    s_exact = 4.0 + np.linspace(0.0, 2 * np.pi, 201)[:-1]
+    exact = _thin_loop(s_exact)
+    s_pts = 1.0 + np.linspace(0.0, 2 * np.pi, 80)[:-1]
+    pts = np.column_stack([np.cos(s_pts), 0.2 * np.cos(s_pts) + 0.02 + 0.002 * np.sin(s_pts)])
+    place = np.array([i for i, _ in matches(pts, exact, closed=True)])
+    assert _sheet_kept(s_exact[place], s_pts).all()
