@@ -152,12 +152,28 @@ def branches(results: dict, out: Path, summary: Optional[dict]) -> str:
     parts = [table(rows, ("branch", "method", "H", "points", "exact orbits", "speed range",
                           "balance vs exact θ_peak", "special points", "status"),
                    numeric=(3, 4), raw=tuple(range(9))) if rows else "<p>No branches.</p>",
-             _lowest_per_branch(summary)]
+             _seeds(summary), _lowest_per_branch(summary)]
     parts.append(figure(out / "branches_amplitude.png",
                         "LCO amplitude θ_peak / δ against speed; colour: family (as in the tables), "
                         "solid: stable, dashed: unstable (Floquet)."))
     parts.append(figure(out / "branches_frequency.png", "LCO frequency against speed."))
     return "\n".join(parts)
+
+
+def _seeds(summary: Optional[dict]) -> str:
+    """The case's ``branches.seeds``: each time response and what became of it (the
+    branch it seeded, the branch its orbit lies on, or why it seeded none)."""
+    recs = (summary or {}).get("seeds") or []
+    rows = [[quantity(r.get("speed"), "m/s"), number(r.get("theta0_over_delta"), 3),
+             quantity(r.get("duration"), "s"),
+             f"LCO {r['branch']}" if r.get("branch") is not None else "none",
+             str(r.get("outcome", ""))] for r in recs]
+    if not rows:
+        return ""
+    return ("<h3>Branches seeded by time responses</h3><p>The flap released from θ0 at the "
+            "speed; the orbit its response settles on, solved by shooting, seeds a branch unless "
+            "it lies on one traced before.</p>"
+            + table(rows, ("speed", "θ0 / δ", "duration", "branch", "outcome"), numeric=(0, 1, 2)))
 
 
 def _lowest_per_branch(summary: Optional[dict]) -> str:

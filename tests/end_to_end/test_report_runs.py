@@ -125,6 +125,13 @@ def test_wing_report_is_self_contained_and_matches_results(reference_wing_run):
     folds = [sp["speed"] for sp in fold["special_points"] if sp["type"] == "fold" and
              (low["method"] != "exact" or sp.get("source") == "exact")]
     assert math.isclose(low["speed"], min(folds), rel_tol=1e-6)
+    # the case's seed (branches.seeds) with what became of it
+    import json
+    from html import escape
+    (seed,) = json.loads((out / "branches_summary.json").read_text())["seeds"]
+    text = (out / "report.html").read_text()
+    assert "Branches seeded by time responses" in text
+    assert f"<td>{escape(seed['outcome'])}</td>" in text and f"LCO {seed['branch']}" in text
 
 
 def test_section_report_is_self_contained_and_matches_results(section_run):

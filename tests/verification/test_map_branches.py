@@ -108,10 +108,13 @@ def test_reference_wing_map_lcos_lie_on_hb_branches(wing_run):
 def test_reference_wing_isola_seeded_by_a_time_response(wing_run):
     """The case's ``branches.seeds`` entry (210 m/s, theta0/delta = 2.4, 2 s): the
     response's orbit, solved by shooting, seeds a branch that closes on itself (ends
-    ``closed_loop``) between located folds near 189 and 211 m/s. Its stable exact orbits
-    hold the orbit the response settles on: re-simulated and solved by shooting on the
-    exact flow independently, its theta_peak and frequency agree with the branch's
-    stable points interpolated at 210 m/s within 1e-4 (the interpolation's error)."""
+    ``closed_loop``) between located folds near 189 and 211 m/s. Every point of it has
+    an exact orbit (read from the exact branch, itself a closed loop: matched across the
+    loop's first point, periodic.correspondence.matches) and the balance lies within 1 %
+    of them. Its stable exact orbits hold the orbit the response settles on:
+    re-simulated and solved by shooting on the exact flow independently, its theta_peak
+    and frequency agree with the branch's stable points interpolated at 210 m/s within
+    1e-4 (the interpolation's error)."""
     import json
     import numpy as np
     from lco_continuation.model import piecewise_system
@@ -127,6 +130,8 @@ def test_reference_wing_isola_seeded_by_a_time_response(wing_run):
     assert min(folds) < 190.0 and 211.0 < max(folds) < 212.0, folds
     speeds = [p["speed"] for p in b["points"]]
     assert min(folds) - 0.1 <= min(speeds) and max(speeds) <= max(folds) + 0.1
+    assert all(p["exact_orbit"] for p in b["points"]), b["exact_orbits"]
+    assert b["hb_theta_peak_error"] <= 0.01
     model = AeroelasticModel.from_npz(out / "model.npz")
     hinge = wing.hinge_law()
     sim = simulate(model, 210.0, hinge, model.flap_initial_state(2.4 * wing.freeplay_rad), 2.0)
@@ -157,8 +162,7 @@ def test_reference_wing_branches_stage(wing_run):
     ended above 1 % (stalled: a larger H no closer, or at its end) and the branch kept is
     the closest of those traced to their ends (of all, where none was); the H tried are
     recorded. LCO 1 (near grazing over much of its length) stays at 1.28 % at H = 63,
-    the end of its ladder, and LCO 3's isola (seeded by a time response) at 4.6 %,
-    stalled at H = 51 (docs/nonlinear.md); the others converge. The model is valid
+    the end of its ladder (docs/nonlinear.md); the others converge. The model is valid
     at every speed (flutter.validity), so no branch ends at a window where it is not and
     the lowest-speed summary has no such warning."""
     _, out, res = wing_run
@@ -175,7 +179,7 @@ def test_reference_wing_branches_stage(wing_run):
             errs = [r["branch_error"] for r in rec if r["branch_error"] is not None]
             done = [r["branch_error"] for r in rec if r["completed"] and r["branch_error"] is not None]
             assert len(rec) >= 2 and err == min(done or errs), (b["family"], rec)
-    assert len(above) <= 2, above
+    assert len(above) <= 1, above
     low = _lowest_speed(out)
     assert _invalid_windows(res) == []
     assert not [b for b in hb if "invalid_speed_window" in b["ends"]]
