@@ -73,7 +73,7 @@ def _newton_iterations(problem, z, opts, bordered):
     n = problem.n_unknowns
     z = np.array(z, float)
     resnorm = np.inf
-    stalled = None
+    stalled = noise = None
     for it in range(1, opts.newton_max_iter + 1):
         try:
             F, J = problem.evaluate(z[:n], z[n])
@@ -90,6 +90,10 @@ def _newton_iterations(problem, z, opts, bordered):
             # converged at this evaluation: F and J belong to z (no step, no re-evaluation;
             # the hyperplane equation holds exactly after any Newton step)
             return _Corrected(z, F, J, it, True, resnorm)
+        if opts.noise_floor and it >= 3 and resnorm <= 100.0 * opts.newton_tol and noise is None:
+            noise = residual_noise(problem, z, F)
+            if resnorm <= 3.0 * noise:
+                return _Corrected(z, F, J, it, True, resnorm)
         if stalled is not None:
             ok = bool(np.all(np.isfinite(J))) and resnorm <= min(_stalled_tolerance(J, z, bordered, opts), stalled)
             return _Corrected(z, F, J, it, ok, resnorm)
@@ -115,6 +119,28 @@ def _newton_iterations(problem, z, opts, bordered):
     resnorm = float(np.max(np.abs(F))) if F.size else 0.0
     ok = bool(np.all(np.isfinite(J))) and resnorm <= opts.newton_tol
     return _Corrected(z, F, J, opts.newton_max_iter, ok, resnorm)
+
+
+def residual_noise(problem, z, F, samples: int = 3) -> float:
+    """The computational noise of the residual at ``z`` (where it is ``F``): the largest
+    change of its infinity norm's entries over ``samples`` evaluations at ``z`` moved by
+    one to three ulps per unknown, with signs at random (fixed seed: reproducible). A
+    smooth residual changes by about |J| eps |z| there; one evaluated through an
+    ill-conditioned closed form by much more (the difference estimates of Hamming and of
+    More & Wild, SIAM J. Sci. Comput. 33, 2011, on the smallest scale)."""
+    n = problem.n_unknowns
+    rng = np.random.default_rng(0)
+    eps = np.finfo(float).eps
+    dev = 0.0
+    for _ in range(samples):
+        dz = z * eps * rng.integers(1, 4, z.size) * rng.choice((-1.0, 1.0), z.size)
+        try:
+            F1, _ = problem.evaluate((z + dz)[:n], (z + dz)[n])
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+            continue
+        if np.all(np.isfinite(F1)):
+            dev = max(dev, float(np.max(np.abs(F1 - F))))
+    return dev
 
 
 def _stalled(dz, z, A, square_part: bool, opts) -> Optional[float]:

@@ -23,7 +23,13 @@ class ContinuationOptions:
       step below the round-off uncertainty of its linear solve, 10 eps cond (1 + |z|),
       also counts as stalled, the point then accepted within 100 ``newton_tol`` (for a
       residual whose round-off floor lies above ``newton_tol`` and whose matrix's
-      condition number measures the noise of the solve: a well-scaled system).
+      condition number measures the noise of the solve: a well-scaled system). With
+      ``noise_floor`` a corrector whose residual, from its third iteration on, lies
+      within 100 ``newton_tol`` but not within ``newton_tol`` is accepted where that
+      residual is within three times the residual's computational noise at the point
+      (:func:`~.algorithm.residual_noise`): a residual evaluated with an error above
+      ``newton_tol`` (a closed form through ill-conditioned eigenvectors) wanders at that
+      error and never meets the tolerance.
     - ``max_angle`` (rad): a step whose tangent turns by more is rejected and retried
       shorter (keeps the predictor from jumping to another branch); so is a step whose
       corrector moves the point farther than ``max_correction`` times the step from the
@@ -54,6 +60,7 @@ class ContinuationOptions:
     newton_max_iter: int = 12
     newton_contraction: float = 1e3
     solve_round_off: bool = False
+    noise_floor: bool = False
     newton_target: int = 3
     max_angle: float = 0.35
     max_correction: float = 1.0

@@ -23,7 +23,7 @@ from ..periodic.correspondence import OrbitAt, orbits_along
 from ..periodic.flows import mirror_symmetric
 from ..periodic.certificate import certify_orbit, excursions
 from ..periodic.sequence import SwitchingSequence, half_of, split_durations
-from ..periodic.switching import SwitchingProblem, phase_zero_time, state_at
+from ..periodic.switching import SwitchingProblem, phase_zero_time, state_at, state_scales
 from . import fourier
 from .problem import SPEED
 
@@ -68,8 +68,7 @@ def seed_orbit(hb, u, p):
         if half is not None:
             seq, dur = half
     X = hb.states_at(u, p, ph)
-    x_scale = np.maximum(np.abs(X).max(axis=0), 1e-2 * float(np.abs(X).max()))
-    prob = SwitchingProblem(fam, seq, x_scale, 2 * np.pi / hb.omega(u), hb.parameter_scale,
+    prob = SwitchingProblem(fam, seq, state_scales(X), 2 * np.pi / hb.omega(u), hb.parameter_scale,
                             float(np.max(np.abs(hb.hinge.breakpoints))), hb.balance_scale)
     orb = prob.solve(x0, dur, value)
     for _ in range(4):

@@ -30,7 +30,7 @@ from .certificate import certify_orbit, excursion_times, interior_margin, segmen
 from .floquet import Floquet, floquet, stability_change
 from .joining import KnownOrbits
 from .sequence import merged_durations, split_durations
-from .switching import SwitchingOrbit, SwitchingProblem, rotation
+from .switching import SwitchingOrbit, SwitchingProblem, rotation, state_scales
 
 
 class BranchEnd(enum.Enum):
@@ -52,7 +52,8 @@ class BranchEnd(enum.Enum):
 class ExactOptions:
     """Settings of :func:`trace_orbits`: the continuation's steps (scaled units: states
     by their size on the seed orbit, durations by its period, the parameter by
-    ``p_scale``), ``max_points`` per direction, the parameter range (physical units),
+    ``p_scale``), ``max_points`` per piece (a piece that reaches it with its orbits grown
+    beyond the states' scales goes on with the scales of its last orbit), the parameter range (physical units),
     ``theta_max`` (rad: the branch ends beyond), ``newton_tol`` (scaled residual),
     ``event_tol`` (fraction of a step to which special points are located) and
     ``max_changes`` of the switching sequence per direction."""
@@ -248,7 +249,7 @@ def _continuation_options(opts: ExactOptions, problem: SwitchingProblem) -> Cont
                                p_max=opts.p_max / problem.p_scale, newton_tol=opts.newton_tol,
                                step_tol=1e-12, newton_max_iter=12, newton_target=4, max_angle=0.3,
                                detect_branch_points=True, event_tol=opts.event_tol, branch_point_tol=1e-4,
-                               fold_tol=1e-6,
+                               fold_tol=1e-6, noise_floor=True,
                                event_max_iter=60)
 
 
@@ -448,7 +449,9 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
     """The pieces of the branch from ``orbit`` in one direction and how it ended. Each
     piece after a sequence change starts with the grazing orbit in its own unknowns,
     and the piece before it ends with that orbit, so that every parameter value
-    between two pieces is bracketed by one. Each piece's orbits are added to ``own``
+    between two pieces is bracketed by one; a piece that stops at the point limit with
+    its orbits grown beyond the states' scales (:func:`_outgrown`) is followed by one
+    that starts from its last orbit in that orbit's scales. Each piece's orbits are added to ``own``
     (the branch's pieces so far) as it ends, for the pieces after it and the other
     direction."""
     own = own if own is not None else KnownOrbits(rotations=True)
@@ -464,6 +467,16 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
             return pieces, (BranchEnd.START_FAILED, br.reason)
         pts = head + [{k: br.monitor[k][i] for k in br.monitor} for i in range(len(br))]
         change = watch.change
+        if change is None and br.end is End.MAX_POINTS and _outgrown(problem, pts[-1]["orbit"]):
+            # the orbits have outgrown the states' scales (the steps' bound, in scaled
+            # units, shrinks in proportion): go on from the last orbit with its own scales
+            pieces.keep(_Piece(problem, pts, _specials(br)))
+            last = pts[-1]["orbit"]
+            new = problem.rescaled(state_scales(last.X))
+            tangent0 = new.scaled_direction(br.tangent[-1], problem)
+            problem, head = new, []
+            u0, p0 = problem.pack(last.x0, last.durations, last.value)
+            continue
         if change is None or change[0] in ("amplitude", "joined", "closed"):
             pieces.keep(_Piece(problem, pts, _specials(br)))
             if change is None:
@@ -507,6 +520,17 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         head = [dict(before, orbit=problem.orbit(zg[:-1], zg[-1]))]
         u0, p0 = problem.pack(start.x0, start.durations, start.value)
     return pieces, (BranchEnd.SEQUENCE_CHANGES, f"more than {opts.max_changes} switching-sequence changes")
+
+
+#: a piece stopped at its point limit goes on rescaled where its last orbit's states
+#: exceed their scales by more than this (in the largest ratio)
+OUTGROWN = 4.0
+
+
+def _outgrown(problem: SwitchingProblem, orbit: SwitchingOrbit) -> bool:
+    """Do the orbit's states at its switches exceed ``problem``'s scales by more than
+    :data:`OUTGROWN`?"""
+    return bool(np.max(np.abs(orbit.X) / problem.x_scale) > OUTGROWN)
 
 
 def _specials(br) -> list:

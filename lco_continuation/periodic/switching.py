@@ -196,6 +196,17 @@ class SwitchingProblem:
         self.n = N + m
         self._last = (None, None)         # the last evaluation: (key of (u, p), Segments)
 
+    def rescaled(self, x_scale) -> "SwitchingProblem":
+        """The same problem with the states scaled by ``x_scale`` (the region cache shared)."""
+        return SwitchingProblem(self.family, self.sequence, x_scale, self.t_scale, self.p_scale,
+                                self.theta_scale, self.balance_scale, self._cache)
+
+    def scaled_direction(self, t, other: "SwitchingProblem") -> np.ndarray:
+        """The unit direction ``t`` (scaled unknowns and parameter of ``other``) in this
+        problem's scaled unknowns."""
+        d = np.asarray(t, float) * other._col / self._col
+        return d / np.linalg.norm(d)
+
     def with_sequence(self, sequence: SwitchingSequence) -> "SwitchingProblem":
         """The same family and scales with another sequence (the region cache shared)."""
         return SwitchingProblem(self.family, sequence, self.x_scale, self.t_scale, self.p_scale,
@@ -319,6 +330,13 @@ class SwitchingProblem:
             return None
         orb = self.orbit(u, p, merit)
         return orb if np.all(orb.durations > 0) else None
+
+
+def state_scales(X) -> np.ndarray:
+    """The states' scales of an orbit whose states at its switches are ``X`` (rows):
+    each state's largest magnitude there, at least 1 % of the largest of all."""
+    X = np.asarray(X, float)
+    return np.maximum(np.abs(X).max(axis=0), 1e-2 * float(np.abs(X).max()))
 
 
 def first_harmonic(orbit: SwitchingOrbit) -> complex:

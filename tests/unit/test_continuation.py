@@ -299,3 +299,32 @@ def test_newton_steps_wandering_at_the_round_off_of_the_solve_are_accepted():
     assert br.p[-1] == pytest.approx(1.5, abs=1e-9)
     assert np.max(np.abs(br.u[:, 0] - br.p ** 3)) < 1e-12
     assert np.max(np.abs(br.u[:, 1] - br.p)) < 1e-9
+
+
+def test_a_residual_evaluated_with_noise_above_the_tolerance_is_accepted_at_its_noise():
+    """u - p^3 + a sin(3e16 u) = 0 with a = 5e-9 against newton_tol 1e-9: the sine
+    changes at the scale of u's last bits (the computational noise of a residual
+    evaluated through an ill-conditioned closed form, as the exact switching problem on
+    the wing's flutter-mode family is near 276 m/s: 3-4e-9 against 1e-9), its condition
+    number is 1, so neither step_tol nor the solve's round-off allowance ever accepts a
+    point. Without ``noise_floor`` the correctors fail and the branch stops short; with
+    it each point is accepted once its residual lies within three times the noise
+    residual_noise measures there, the branch is traced whole and its points lie on the
+    curve to the noise's size."""
+    from lco_continuation.continuation.algorithm import residual_noise
+    a = 5e-9
+
+    def residual(u, p):
+        return np.array([u[0] - p ** 3 + a * np.sin(3e16 * u[0])])
+
+    prob = ContinuationProblem(residual, lambda u, p: np.array([[1.0, -3 * p ** 2]]), 1, "p")
+    z = np.array([0.7 ** 3, 0.7])
+    noise = residual_noise(prob, z, residual(z[:1], z[1]))
+    assert a <= noise <= 2 * a
+    opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=0.5, p_max=1.5, newton_tol=1e-9, step_tol=1e-14,
+                               max_points=200)
+    plain = continuation(prob, [0.7 ** 3], 0.7, opts)
+    assert not plain.completed, plain.reason
+    br = continuation(prob, [0.7 ** 3], 0.7, replace(opts, noise_floor=True))
+    assert br.completed and "left the parameter range" in br.reason, br.reason
+    assert np.max(np.abs(br.u[:, 0] - br.p ** 3)) < 3 * a

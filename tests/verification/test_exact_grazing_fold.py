@@ -10,7 +10,8 @@ fixture shared by the other reference-wing tests, so that this test runs beside 
 pytest-xdist). Its flutter-mode family (about 30 Hz) meets such a grazing
 point near 275.95 m/s. Checked: the family's exact branch, traced alone from its
 describing-function seeds (`branches.method: exact`), is one branch over 275.3-293 m/s, every point a
-certified orbit, with the grazing point located on it. Also traced alone: LCO 1 (about
+certified orbit, with the grazing point located on it; so it is from the case's own
+seeds (H = 9). Also traced alone: LCO 1 (about
 15 Hz), whose branch goes round a tangle of grazing points at 33-40 m/s and returns onto
 itself there (a closed loop, with its switches counted from another one), and LCO 3
 (about 81 Hz), through a grazing point where an in-gap segment between two excursions
@@ -75,6 +76,23 @@ def _alone(wing, hz):
     out = trace_exact_branches(model, hinge, speeds, TraceOptions(harmonics=9),
                                replace(df, families=(_family(df, hz),)), log=lines.append)
     return out, lines
+
+
+def test_flutter_mode_family_alone_from_the_case_seeds_runs_whole(wing):
+    """The flutter-mode family (about 30 Hz) from the case's seeds (H = 9): one branch,
+    every point a certified orbit, from the amplitude limit next to the linear flutter
+    speed (275.26 m/s) to the grazing point near 293.1 m/s where no excursion is left,
+    through the tangle of sequence changes at 275.9-276.2 m/s, where its orbits have
+    five excursions per half period and the switching problem's residual is evaluated
+    with a noise of 3-4e-9 (the continuation's noise_floor accepts its points there),
+    and through the rise to 20 delta, where the orbits outgrow the seed's states'
+    scales by far (the piece goes on rescaled)."""
+    out, lines = _alone(wing, 30.2)
+    assert len(out) == 1, lines
+    b = out[0]
+    assert b.completed and np.all(b.has_exact_orbit), b.status
+    assert np.min(b.speed) < 275.3 and 293.0 < np.max(b.speed) < 293.2, (np.min(b.speed), np.max(b.speed))
+    assert sorted(e.name for e, _ in b.exact.branches[0].ends) == ["AMPLITUDE_LIMIT", "GRAZING"]
 
 
 def test_lco1_alone_closes_its_loop_and_ends_at_grazing(wing):
