@@ -143,7 +143,6 @@ def _loop_match(points, curve, cuts: int = 8) -> np.ndarray:
     only): the loop cut before each of the ``cuts`` places along it nearest to the first
     point (local minima of the distance, one per sheet that passes it), each cut curve
     matched by :func:`align`, the least summed distance kept."""
-    m = len(curve)
     d = np.hypot(*(curve - points[0]).T)
     local = np.flatnonzero((d <= np.roll(d, 1)) & (d <= np.roll(d, -1)))
     best = None
