@@ -123,8 +123,8 @@ def _newton_iterations(problem, z, opts, bordered):
 
 def residual_noise(problem, z, F, samples: int = 3) -> float:
     """The computational noise of the residual at ``z`` (where it is ``F``): the largest
-    change of its infinity norm's entries over ``samples`` evaluations at ``z`` moved by
-    one to three ulps per unknown, with signs at random (fixed seed: reproducible). A
+    change of any of its entries over ``samples`` evaluations at ``z`` moved by one to
+    three ulps per unknown, with signs at random (fixed seed: reproducible). A
     smooth residual changes by about |J| eps |z| there; one evaluated through an
     ill-conditioned closed form by much more (the difference estimates of Hamming and of
     More & Wild, SIAM J. Sci. Comput. 33, 2011, on the smallest scale)."""

@@ -332,8 +332,8 @@ def nearest_special(branch, value: float, types: Optional[Sequence[str]] = ("fol
 
 def _end_nearer(branch, value: float) -> bool:
     """An end of ``branch`` lies nearer to ``value`` than any of its folds (or it has no
-    points). A closed loop's ends are not ends: its points there are orbits of the loop
-    traced twice, so a fold of the loop always bounds it."""
+    points). A closed loop has no ends (both lie on its own chords): a fold of it bounds
+    a point beside it."""
     if not len(branch):
         return True
     fold = nearest_special(branch, value)
