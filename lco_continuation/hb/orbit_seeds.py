@@ -92,7 +92,7 @@ def seeded_balance(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions,
     if best is None:
         return None, f"the balance did not converge at the orbit with H = {', '.join(map(str, Hs))}", ()
     err, found = best
-    return found, f"H = {found[0].opts.harmonics}, theta_peak within {err:.2%} of the orbit's", tuple(record)
+    return found, f"seeded at H = {found[0].opts.harmonics}, theta_peak within {err:.2%} of the orbit's", tuple(record)
 
 
 #: a seeding orbit lies on a branch whose theta_peak and frequency, interpolated at its
