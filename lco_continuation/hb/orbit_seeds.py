@@ -18,7 +18,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from ..continuation import correct
-from ..simulate.classify import BranchCurve, Response, match_branch
+from ..simulate.classify import BranchCurve, match_orbit
 from . import fourier
 from .families import HARMONICS_LADDER, _stalled, chosen_harmonics
 from .tracing import LCOBranch, TraceOptions, _Tracer, _to_lco, hb_error
@@ -104,16 +104,12 @@ ON_BRANCH_TOLERANCE = 0.01
 def holds_orbit(branch: LCOBranch, seed: OrbitSeed, tol: float = ON_BRANCH_TOLERANCE) -> bool:
     """Does ``branch`` pass through the seed's orbit: theta_peak (the exact orbits' where
     known) and frequency, interpolated at the seed's speed between two of its points,
-    both within ``tol`` of the orbit's (simulate.classify.match_branch)? (Not the family
+    both within ``tol`` of the orbit's (simulate.classify.match_orbit)? (Not the family
     seeds' test, :func:`.families.landed`, in theta1 and frequency: on the wing with
     a = 0.1 two LCO 3 orbits at 210 m/s pass it, their theta_peak 1.90 and 2.01 delta.)"""
     curve = BranchCurve(None, None, np.asarray(branch.speed, float), np.asarray(branch.frequency_hz, float),
                         np.asarray(branch.theta_peak, float), (None,) * len(branch.speed))
-    f = 1.0 / seed.period
-    orbit = Response(response="lco", frequency_hz=f, frequencies_hz=(f,), period=seed.period, fundamental_hz=f,
-                     period_multiple=1, theta_peak=seed.theta_peak, amplitude_trend=0.0, window=(0.0, 0.0),
-                     reason="the seeding orbit")
-    return match_branch(orbit, seed.speed, [curve], tolerance=tol) is not None
+    return match_orbit(seed.speed, 1.0 / seed.period, seed.theta_peak, [curve], tolerance=tol) is not None
 
 
 def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions, out: Sequence[LCOBranch],

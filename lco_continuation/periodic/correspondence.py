@@ -128,12 +128,15 @@ def matches(points, curve, closed: bool = False, window: int = 2) -> List[Tuple[
     else:
         doubled, match = curve, align(points, curve)[0]
     significant = _significant_intervals(doubled)
-    significant[m - 1:-1:m] = False
+    if closed:
+        significant[m - 1] = False                  # the junction: a window reaches across it
     out = []
     for i in match:
         lo, hi = _window(significant, int(i), window)
         k = np.arange(lo, hi)
-        out.append((int(i) % m, k[k % m != m - 1] % m))
+        if closed:
+            k = k[k != m - 1] % m                   # the junction is no interval
+        out.append((int(i) % m, k))
     return out
 
 

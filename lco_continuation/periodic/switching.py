@@ -198,8 +198,7 @@ class SwitchingProblem:
 
     def rescaled(self, x_scale) -> "SwitchingProblem":
         """The same problem with the states scaled by ``x_scale`` (the region cache shared)."""
-        return SwitchingProblem(self.family, self.sequence, x_scale, self.t_scale, self.p_scale,
-                                self.theta_scale, self.balance_scale, self._cache)
+        return self._with(self.sequence, x_scale)
 
     def scaled_direction(self, t, other: "SwitchingProblem") -> np.ndarray:
         """The unit direction ``t`` (scaled unknowns and parameter of ``other``) in this
@@ -209,7 +208,10 @@ class SwitchingProblem:
 
     def with_sequence(self, sequence: SwitchingSequence) -> "SwitchingProblem":
         """The same family and scales with another sequence (the region cache shared)."""
-        return SwitchingProblem(self.family, sequence, self.x_scale, self.t_scale, self.p_scale,
+        return self._with(sequence, self.x_scale)
+
+    def _with(self, sequence: SwitchingSequence, x_scale) -> "SwitchingProblem":
+        return SwitchingProblem(self.family, sequence, x_scale, self.t_scale, self.p_scale,
                                 self.theta_scale, self.balance_scale, self._cache)
 
     def regions(self, value: float) -> RegionSet:

@@ -363,8 +363,15 @@ def match_branch(response: Response, speed: float, branches: Sequence[BranchCurv
     (errors relative) or None."""
     if response.response not in ("lco", "periodic") or not branches:
         return None
-    f = response.fundamental_hz or response.frequency_hz
-    a = response.theta_peak
+    return match_orbit(speed, response.fundamental_hz or response.frequency_hz, response.theta_peak,
+                       branches, tolerance)
+
+
+def match_orbit(speed: float, frequency_hz: float, theta_peak: float, branches: Sequence[BranchCurve],
+                tolerance: float = 0.05) -> Optional[dict]:
+    """:func:`match_branch` for a periodic orbit given by its ``speed``, ``frequency_hz``
+    and ``theta_peak`` (rad)."""
+    f, a = frequency_hz, theta_peak
     if not f or not a:
         return None
     best = None
