@@ -335,7 +335,11 @@ def _split_start(problem, before, after, change, fractions=(1.0, 0.5, 0.25, 0.1,
     grazing-induced fold): the new sequence is then solved at the parameters mirrored to
     the grazing point's near side, seeded by ``after``'s crossing times.
     Returns ``(problem, orbit, the grazing point in the new unknowns (a zero-length
-    excursion), the direction to go on)`` or None."""
+    excursion), the direction to go on)`` or None. The direction is the one in which the
+    new excursion lengthens (:func:`_lengthening`): the secant from the grazing point to
+    the start can point the other way along the branch, where the states at the switches
+    move by more than the durations and the parameter (their dependence on the excursion's
+    length is not linear that close to grazing)."""
     _, k, t_e, side = change
     new = problem.with_sequence(after["orbit"].sequence.split(k, side))
     za = np.append(*problem.pack(after["orbit"].x0, after["orbit"].durations, after["orbit"].value))
@@ -346,7 +350,15 @@ def _split_start(problem, before, after, change, fractions=(1.0, 0.5, 0.25, 0.1,
     g = before["orbit"]
     _, tg, _ = before["margin_at"] if before.get("margin_at", (None,))[0] == k else (k, t_e, side)
     zg = np.append(*new.pack(g.x0, split_durations(g.durations, k, tg, tg), g.value))
-    return new, start, zg, np.append(*new.pack(start.x0, start.durations, start.value)) - zg
+    return new, start, zg, _lengthening(new, k + 1)
+
+
+def _lengthening(problem: SwitchingProblem, k: int) -> np.ndarray:
+    """The guess of a tangent (unknowns and parameter, scaled) along which the duration
+    of segment k of ``problem`` grows."""
+    guess = np.zeros(problem.x_scale.size + problem.sequence.m + 1)
+    guess[problem.x_scale.size + k] = 1.0
+    return guess
 
 
 def _split_candidates(problem, new, before, after, zb, za, k: int, side: int, fractions):

@@ -12,8 +12,10 @@ point near 275.95 m/s. Checked: the family's exact branch, traced alone from its
 describing-function seeds (`branches.method: exact`), is one branch over 275.3-293 m/s, every point a
 certified orbit, with the grazing point located on it; so it is from the case's own
 seeds (H = 9). Also traced alone: LCO 1 (about
-15 Hz), whose branch goes round a tangle of grazing points at 33-40 m/s and returns onto
-itself there (a closed loop, with its switches counted from another one), and LCO 3
+15 Hz), one branch through a tangle of grazing points at 33-40 m/s and another at 88-105
+m/s, from the grazing end near 77 m/s round its fold near 32.8 m/s and along its upper
+sheet to the grazing end near 178 m/s (each new excursion entered in the direction in
+which it lengthens), and LCO 3
 (about 81 Hz), through a grazing point where an in-gap segment between two excursions
 vanishes and its neighbours' end crossings turn tangential."""
 from pathlib import Path
@@ -95,21 +97,28 @@ def test_flutter_mode_family_alone_from_the_case_seeds_runs_whole(wing):
     assert sorted(e.name for e, _ in b.exact.branches[0].ends) == ["AMPLITUDE_LIMIT", "GRAZING"]
 
 
-def test_lco1_alone_closes_its_loop_and_ends_at_grazing(wing):
+def test_lco1_alone_runs_from_grazing_to_grazing_over_both_sheets(wing):
     """LCO 1 (about 15 Hz at its seed): one branch, every point a certified orbit, over
-    the low speeds where the study's LCO 1 lives (35-58 m/s included); one end at the
-    grazing point near 77 m/s where no excursion is left, the other where the branch,
-    past the tangle of grazing points at 33-40 m/s, returns onto an orbit it traced
-    (the same orbits with the switches counted from another one): a closed loop, not a
-    failure."""
+    the low speeds where the study's LCO 1 lives (35-58 m/s included): from the grazing
+    point near 77 m/s where no excursion is left (14.5 Hz), round the fold near 32.8 m/s
+    and through the tangles of grazing points at 33-40 and 88-105 m/s, along the upper
+    sheet (16.0-16.7 Hz at 50-100 m/s, theta_peak 1.03-1.06 delta: the harmonic
+    balance's sheet) to the grazing point near 178.4 m/s (19.0 Hz). Both ends grazing:
+    where the sheet passes its own orbits in a tangle the branch does not take them for
+    a closed loop."""
     from lco_continuation.periodic.branch import BranchEnd
+    _, hinge, _, _ = wing
     out, lines = _alone(wing, 15.3)
     assert len(out) == 1, lines
     b = out[0]
     assert b.completed and np.all(b.has_exact_orbit), b.status
-    assert np.min(b.speed) < 35.0 and np.max(b.speed) > 76.0, (np.min(b.speed), np.max(b.speed))
-    ends = {e for e, _ in b.exact.branches[0].ends}
-    assert ends == {BranchEnd.CLOSED_LOOP, BranchEnd.GRAZING}, b.exact.branches[0].ends
+    assert 32.7 < np.min(b.speed) < 32.9 and 178.3 < np.max(b.speed) < 178.4, (np.min(b.speed), np.max(b.speed))
+    assert [e for e, _ in b.exact.branches[0].ends] == [BranchEnd.GRAZING] * 2, b.exact.branches[0].ends
+    upper = (b.speed > 50.0) & (b.speed < 100.0) & (b.frequency_hz > 15.9)
+    delta = hinge.breakpoints[-1]
+    assert np.ptp(b.speed[upper]) > 45.0, b.speed[upper]
+    assert np.all((b.theta_peak[upper] > 1.02 * delta) & (b.theta_peak[upper] < 1.06 * delta))
+    assert np.all(b.frequency_hz[upper] < 16.8)
 
 
 def test_lco3_alone_goes_through_a_vanishing_in_gap_segment(wing):
