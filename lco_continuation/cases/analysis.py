@@ -158,7 +158,9 @@ class Branches(Section):
         description="time responses from a flap release whose periodic orbit (solved by shooting from "
                     "the response's end) seeds a branch of its own, continued both ways in speed: LCOs "
                     "the describing function does not reach (an isola); a seed on a branch already "
-                    "traced is reported, not traced again (parameter speed, method harmonic_balance or both)")
+                    "traced is reported, not traced again (parameter speed; method harmonic_balance or both: "
+                    "the balance seeded by the orbit's Fourier coefficients; method exact: the branch of exact "
+                    "orbits seeded by the orbit's switching sequence)")
 
     @model_validator(mode="after")
     def _range(self):
@@ -171,10 +173,10 @@ class Branches(Section):
                              f"family's exact branch in that parameter)")
         if self.method == "exact" and not self.floquet:
             raise ValueError("method: 'exact' needs floquet: true (its points are the exact orbits)")
-        if self.seeds and (self.parameter != "speed" or self.method not in ("harmonic_balance", "both")):
+        if self.seeds and (self.parameter != "speed" or self.method == "describing_function"):
             raise ValueError("seeds: branches seeded by time responses are continued in speed by the harmonic "
-                             f"balance (parameter 'speed', method 'harmonic_balance' or 'both'; got parameter "
-                             f"'{self.parameter}', method '{self.method}')")
+                             f"balance or as exact orbits (parameter 'speed', method 'harmonic_balance', 'both' "
+                             f"or 'exact'; got parameter '{self.parameter}', method '{self.method}')")
         return self
 
 

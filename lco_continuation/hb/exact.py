@@ -59,18 +59,28 @@ def seed_orbit(hb, u, p):
     ph, dur, regions, levels = balance_switches(hb, u, p)
     if ph.size < 2:
         return None
+    return orbit_of_switches(hb, (hb.states_at(u, p, ph), dur, regions, levels), 2 * np.pi / hb.omega(u),
+                             hb.parameter_value(p))
+
+
+def orbit_of_switches(hb, switches, period: float, value: float):
+    """The certified exact orbit (period about ``period``, s) at the parameter ``value``
+    seeded by ``switches`` = ``(X, durations, regions, levels)`` (the states at the
+    switches, from the balance or from a time response: periodic.shooting.switches_of),
+    on the half period for a
+    symmetric orbit of a symmetric system, with excursions the certificate finds inserted
+    into the sequence; and the :class:`SwitchingProblem` it solves (on ``hb``'s family and
+    scales). None if Newton fails or the certificate does."""
+    X, dur, regions, levels = switches
     fam = family_of(hb)
-    value = hb.parameter_value(p)
     seq = SwitchingSequence(regions, levels, hb.hinge.n_regions)
-    x0 = hb.states_at(u, p, ph[:1])[0]
     if mirror_symmetric(fam.at(value)):
         half = half_of(seq, dur, rtol=1e-3)
         if half is not None:
             seq, dur = half
-    X = hb.states_at(u, p, ph)
-    prob = SwitchingProblem(fam, seq, state_scales(X), 2 * np.pi / hb.omega(u), hb.parameter_scale,
+    prob = SwitchingProblem(fam, seq, state_scales(X), period, hb.parameter_scale,
                             float(np.max(np.abs(hb.hinge.breakpoints))), hb.balance_scale)
-    orb = prob.solve(x0, dur, value)
+    orb = prob.solve(np.asarray(X[0], float), dur, value)
     for _ in range(4):
         if orb is None:
             return None

@@ -125,8 +125,8 @@ def _family_branches(tr: _Tracer, fam, out: List[LCOBranch], log) -> None:
     while seed is not None:
         problem, orbit = seed
         known = [b for lco in out if lco.exact is not None for b in lco.exact.branches]
-        eb = trace_orbits(problem, orbit, _options(tr, orbit.value), known=known)
-        lco = _to_lco(tr, eb, len(out) + 1, _label(fam))
+        eb = trace_orbits(problem, orbit, branch_options(tr, orbit.value), known=known)
+        lco = exact_lco(tr, eb, len(out) + 1, _label(fam))
         log(f"branch {lco.id} ({lco.family}, exact orbits): {len(lco)} points, {lco.status}")
         out.append(lco)
         covered.append((float(np.min(eb.value)), float(np.max(eb.value))) if len(eb) else
@@ -188,7 +188,7 @@ def _seed(tr: _Tracer, fam, picks):
     return None
 
 
-def _options(tr: _Tracer, value: float) -> ExactOptions:
+def branch_options(tr: _Tracer, value: float) -> ExactOptions:
     """The case's speed range, cut at the edges of the windows where the model is not
     valid next to ``value``; the amplitude limit of the case."""
     p_min, p_max = float(tr.speeds[0]), float(tr.speeds[-1])
@@ -224,7 +224,7 @@ def _ends(tr: _Tracer, eb: ExactBranch) -> tuple:
     return tuple(out)
 
 
-def _to_lco(tr: _Tracer, eb: ExactBranch, bid: int, family: str) -> LCOBranch:
+def exact_lco(tr: _Tracer, eb: ExactBranch, bid: int, family: str) -> LCOBranch:
     """The :class:`LCOBranch` (method "exact") of an exact branch."""
     n, N = len(eb), tr.model.n_states
     period = np.array([o.period for o in eb.orbits])

@@ -7,8 +7,10 @@ one of its orbits (from a time response, solved by shooting: stages/branches.py)
 theta's Fourier coefficients seed the balance at the orbit's speed; the balance is
 corrected there with H harmonics (the case's, or the first of the ladder whose balance
 is within 0.5 % of the orbit's theta_peak) and continued both ways, and its exact orbits
-read as for any family (:func:`.tracing._to_lco`). A seed whose orbit lies on a branch
-already traced (:func:`holds_orbit`) is reported as such, not traced again.
+read as for any family (:func:`.tracing._to_lco`). With ``branches.method: exact`` the
+orbit's own switching sequence seeds its branch of exact orbits, and the balance is not
+used (:func:`trace_exact_from_orbit`). A seed whose orbit lies on a branch already traced
+(:func:`holds_orbit`) is reported as such, not traced again.
 """
 from __future__ import annotations
 
@@ -18,8 +20,12 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from ..continuation import correct
+from ..periodic.branch import trace_orbits
+from ..periodic.shooting import switches_of
 from ..simulate.classify import BranchCurve, match_orbit
 from . import fourier
+from .exact import orbit_of_switches
+from .exact_tracing import branch_options, exact_lco
 from .families import HARMONICS_LADDER, _stalled, chosen_harmonics
 from .tracing import LCOBranch, TraceOptions, _Tracer, _to_lco, hb_error
 
@@ -32,13 +38,15 @@ SEED_TOLERANCE = 0.005
 class OrbitSeed:
     """A periodic orbit to seed a branch from: ``speed`` (m/s), ``period`` (s), ``theta``
     (rad) at equally spaced times over one period (the end point left out),
-    ``theta_peak`` (rad) and a ``label`` (the branch's family name)."""
+    ``theta_peak`` (rad), a ``label`` (the branch's family name) and ``state0``, the
+    state at the first of those times (needed by :func:`trace_exact_from_orbit`)."""
 
     speed: float
     period: float
     theta: np.ndarray
     theta_peak: float
     label: str
+    state0: Optional[np.ndarray] = None
 
 
 @dataclass(frozen=True)
@@ -155,3 +163,33 @@ def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOption
     lco = replace(chosen_harmonics(cands), harmonic_convergence=tuple(record))
     return lco, SeedOutcome(seed.label, bid, True,
                             f"branch {bid} (H = {lco.harmonics}): {len(lco)} points, {lco.status} ({text})")
+
+
+def trace_exact_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions, out: Sequence[LCOBranch],
+                           bid: int, flow) -> Tuple[Optional[LCOBranch], SeedOutcome]:
+    """The branch of exact orbits through the orbit ``seed`` (id ``bid``; ``flow`` the
+    exact flow at the seed's speed, simulate.exact.ExactFlow), continued both ways in
+    speed, unless the orbit lies on a branch of ``out`` (:func:`holds_orbit`): the
+    orbit's switching sequence read from the flow (periodic.shooting.switches_of) seeds
+    the switching-time problem, and the branch is traced as a family's in
+    ``branches.method: exact`` (.exact_tracing)."""
+    on = [b.id for b in out if holds_orbit(b, seed)]
+    if on:
+        return None, SeedOutcome(seed.label, on[0], False, f"lies on branch {on[0]} (theta_peak and "
+                                 f"frequency within {ON_BRANCH_TOLERANCE:.0%} at {seed.speed:g} m/s)")
+    switches = switches_of(flow, seed.state0, seed.period)
+    if switches is None:
+        return None, SeedOutcome(seed.label, None, False, "theta crosses no breakpoint on the orbit: no branch")
+    tr = _Tracer(model, hinge, options if options.harmonics else replace(options, harmonics=9), speeds)
+    hb = tr.problem(omega_scale=2.0 * np.pi / seed.period)
+    found = orbit_of_switches(hb, switches, seed.period, seed.speed)
+    if found is None:
+        return None, SeedOutcome(seed.label, None, False, "the switching-time problem from the orbit's switches "
+                                 "did not converge or its orbit was not certified: no branch")
+    problem, orbit = found
+    known = [b for lco in out if lco.exact is not None for b in lco.exact.branches]
+    eb = trace_orbits(problem, orbit, branch_options(tr, orbit.value), known=known)
+    lco = exact_lco(tr, eb, bid, seed.label)
+    return lco, SeedOutcome(seed.label, bid, True, f"branch {bid} (exact orbits): {len(lco)} points, {lco.status} "
+                            f"(seeded by the orbit's {orbit.sequence.m} switches"
+                            f"{' per half period' if orbit.sequence.mirror else ''})")

@@ -110,3 +110,21 @@ def shoot(flow, x_guess, period_guess: float, tol: float = 1e-10, max_iter: int 
         rng = (np.nan, np.nan)
     return PeriodicOrbit(x, T, mult, maxmod, bool(maxmod < 1.0), float(max(abs(rng[0]), abs(rng[1]))),
                          rng, converged, res_norm, it, reason, "flow", Mono)
+
+
+def switches_of(flow, x0, period: float):
+    """The switching sequence of the periodic orbit through ``x0`` (period s) of the exact
+    flow ``flow``, for the switching-time problem (switching.py): ``(X, durations, regions,
+    levels)`` -- the states (rows) at its crossings of a breakpoint, in order from the
+    first after t = 0, the durations (s) of the segments that start at each crossing, each
+    segment's region and the index of the breakpoint crossed at its start; None where
+    theta crosses no breakpoint or the flow stops."""
+    one = flow.propagate(x0, period, states=False)
+    ts = np.asarray(one.switch_times, float)
+    if one.status is not FlowStatus.COMPLETED or ts.size < 2:
+        return None
+    at = flow.propagate(x0, float(ts[-1]), t_eval=ts)
+    bp = flow.breakpoints
+    levels = np.argmin(np.abs(at.theta[:, None] - bp[None, :]), axis=1)
+    durations = np.diff(np.append(ts, ts[0] + period))
+    return at.x, durations, np.asarray(one.regions[1:], int), levels

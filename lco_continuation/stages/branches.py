@@ -109,9 +109,10 @@ def _trace_exact(ctx, model, hinge, speeds, df, opts):
 
 
 def _orbit_seed(model, hinge, spec, delta):
-    """(OrbitSeed or None, text): the periodic orbit a time response of ``spec`` (a case's
-    ``branches.seeds`` entry) settles on, solved by shooting on the exact flow from the
-    response's last state with the classifier's period."""
+    """(OrbitSeed or None, text, the exact flow at the seed's speed): the periodic orbit a
+    time response of ``spec`` (a case's ``branches.seeds`` entry) settles on, solved by
+    shooting on the exact flow from the response's last state with the classifier's
+    period."""
     from ..hb.orbit_seeds import OrbitSeed
     from ..model.piecewise import piecewise_system
     from ..periodic.shooting import shoot
@@ -124,32 +125,35 @@ def _orbit_seed(model, hinge, spec, delta):
                    spec.duration, flow=flow)
     res = classify(sim, system)
     if res.response not in ("lco", "periodic"):
-        return None, f"the response is {res.response} ({res.reason}): no periodic orbit to seed from"
+        return None, f"the response is {res.response} ({res.reason}): no periodic orbit to seed from", flow
     orbit = shoot(flow, sim.x[-1], res.period)
     if not orbit.converged:
-        return None, f"shooting from the response's end did not converge ({orbit.reason})"
+        return None, f"shooting from the response's end did not converge ({orbit.reason})", flow
     n = SEED_SAMPLES
     theta = flow.propagate(orbit.state0, orbit.period, t_eval=np.linspace(0.0, orbit.period, n + 1),
                            states=False).theta[:n]
     label = f"orbit at {spec.speed:g} m/s from theta0/delta = {spec.theta0_over_delta:g}"
-    return OrbitSeed(spec.speed, orbit.period, np.asarray(theta), orbit.theta_peak, label), ""
+    return OrbitSeed(spec.speed, orbit.period, np.asarray(theta), orbit.theta_peak, label, orbit.state0), "", flow
 
 
 #: samples of theta over the seeding orbit's period (its harmonics up to 63 resolved)
 SEED_SAMPLES = 2048
 
 
-def _trace_seeds(ctx, model, hinge, speeds, opts, lcos) -> tuple:
+def _trace_seeds(ctx, model, hinge, speeds, opts, lcos, exact: bool = False) -> tuple:
     """The branches seeded by the case's ``branches.seeds`` (time responses), after
-    ``lcos``: (new branches, one record per seed for branches_summary.json)."""
-    from ..hb.orbit_seeds import trace_from_orbit
+    ``lcos``: (new branches, one record per seed for branches_summary.json); ``exact``:
+    branches of exact orbits alone (``branches.method: exact``)."""
+    from ..hb.orbit_seeds import trace_exact_from_orbit, trace_from_orbit
     new, records = [], []
     for spec in ctx.case.branches.seeds:
         ctx.note(f"branch seeded by the response at {spec.speed:g} m/s from {spec.theta0_over_delta:g} delta")
-        seed, text = _orbit_seed(model, hinge, spec, ctx.case.freeplay_rad)
+        seed, text, flow = _orbit_seed(model, hinge, spec, ctx.case.freeplay_rad)
         branch, traced = None, False
         if seed is not None:
-            lco, outcome = trace_from_orbit(model, hinge, speeds, seed, opts, lcos + new, len(lcos) + len(new) + 1)
+            bid = len(lcos) + len(new) + 1
+            lco, outcome = trace_exact_from_orbit(model, hinge, speeds, seed, opts, lcos + new, bid, flow) if exact \
+                else trace_from_orbit(model, hinge, speeds, seed, opts, lcos + new, bid)
             text, branch, traced = outcome.text, outcome.branch, outcome.traced
             if lco is not None:
                 new.append(lco)
@@ -198,6 +202,9 @@ def run(ctx) -> list:
                 summary["speed"] = cfg.speed or 0.5 * (speeds[0] + speeds[-1])
         elif cfg.method == "exact":
             lcos = _trace_exact(ctx, model, hinge, speeds, df, opts)
+            if cfg.seeds:
+                seeded, summary["seeds"] = _trace_seeds(ctx, model, hinge, speeds, opts, lcos, exact=True)
+                lcos = lcos + seeded
         t_hb = time.perf_counter() - t0 - t_df
         t1 = time.perf_counter()
         ctx.note("lowest LCO speed (IPOPT per branch, Tang's rule)")

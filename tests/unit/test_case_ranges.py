@@ -59,11 +59,21 @@ def _case(**sections):
      "branches.seeds.1.speed: 25 m/s is outside flight.speeds (2-20 m/s)"),
     ({"branches": {"parameter": "stiffness", "seeds": [{"speed": 10.0, "theta0_over_delta": 2.0}]}},
      "branches: seeds: branches seeded by time responses are continued in speed"),
+    ({"branches": {"method": "describing_function", "seeds": [{"speed": 10.0, "theta0_over_delta": 2.0}]}},
+     "branches: seeds: branches seeded by time responses are continued in speed by the harmonic balance or "
+     "as exact orbits (parameter 'speed', method 'harmonic_balance', 'both' or 'exact'; got parameter 'speed', "
+     "method 'describing_function')"),
 ])
 def test_every_range_is_ordered(sections, path):
     with pytest.raises(CaseError) as e:
         parse_case(_case(**sections))
     assert path in str(e.value)
+
+
+@pytest.mark.parametrize("method", ["harmonic_balance", "both", "exact"])
+def test_seeds_are_taken_by_the_balance_and_by_the_exact_branches(method):
+    c = parse_case(_case(branches={"method": method, "seeds": [{"speed": 10.0, "theta0_over_delta": 2.0}]}))
+    assert c.branches.method == method and c.branches.seeds[0].speed == 10.0
 
 
 def test_map_speeds_of_a_case_never_pass_stop():

@@ -275,3 +275,27 @@ def test_a_neighbour_of_a_vanishing_excursion_counts_as_its_vanishing():
     assert not _at_vanishing(m(3, 4, 0.01))
     assert not _at_vanishing(m(6, 4, 2e-7))
     assert not _at_vanishing(m(None, 4, 2e-7)) and not _at_vanishing(m(3, None, 2e-7))
+
+
+def test_an_orbit_s_switches_read_from_the_flow_solve_the_same_orbit(point):
+    """periodic.shooting.switches_of, from a state part-way through a segment (not at a
+    switch), gives the switching orbit's own sequence (regions, crossed breakpoints) and
+    durations (1e-9 of the period) started at the first switch after it, with the
+    state there; hb.exact.orbit_of_switches solves the same orbit from them (states
+    1e-8), as a time response seeds an exact branch (``branches.method: exact``)."""
+    from lco_continuation.hb.exact import orbit_of_switches
+    from lco_continuation.periodic.shooting import switches_of
+    from lco_continuation.periodic.switching import state_at
+    model, hinge, hb, u, p, _, orbit = point
+    flow = ExactFlow(piecewise_system(model, hb.speed_at(p), hinge))
+    T, seq = orbit.period, orbit.sequence.full()
+    t_mid = 0.4 * orbit.durations[0]
+    X, dur, regions, levels = switches_of(flow, state_at(orbit, t_mid), T)
+    assert tuple(regions) == tuple(np.roll(seq.regions, -1)) and tuple(levels) == tuple(np.roll(seq.levels, -1))
+    full = np.concatenate([orbit.durations, orbit.durations])
+    assert dur == pytest.approx(np.roll(full, -1), abs=1e-9 * T)
+    assert X[0] == pytest.approx(orbit.X[1], rel=1e-8, abs=1e-8 * np.abs(orbit.X).max())
+    _, again = orbit_of_switches(hb, (X, dur, regions, levels), T, hb.parameter_value(p))
+    assert again.period == pytest.approx(T, rel=1e-10)
+    assert again.sequence.mirror and again.sequence.m == orbit.sequence.m
+    assert again.x0 == pytest.approx(orbit.X[1], rel=1e-8, abs=1e-8 * np.abs(orbit.X).max())
