@@ -26,7 +26,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from ..continuation import ContinuationOptions, End, Event, Stop, continuation, correct
-from .certificate import certify_orbit, excursion_times, interior_margin, segment_times
+from .certificate import certify_orbit, excursion_times, interior_margin, theta_range
 from .floquet import Floquet, floquet, stability_change
 from .joining import KnownOrbits
 from .sequence import merged_durations, split_durations
@@ -140,7 +140,7 @@ def _monitor(problem: SwitchingProblem):
         T = float(np.sum(orb.durations))
         good, rng, kbad = certify_orbit(orb)
         if not good:
-            rng = sampled_theta_range(orb)   # not refined: the stop rule ends the piece here
+            rng = theta_range(orb)
         margin = interior_margin(rs.flows, orb.X, orb.durations, seq, bp)
         exc = [k for k in range(seq.m) if seq.end_level(k) == seq.segment(k)[1]]
         k_short = min(exc, key=lambda k: orb.durations[k]) if exc else None
@@ -290,24 +290,8 @@ def _special(sp) -> Optional[ExactSpecialPoint]:
         theta = _grazing_theta(m, detail)
     rng = (float(m["theta_min"]), float(m["theta_max"]))
     if not np.all(np.isfinite(rng)):
-        rng = sampled_theta_range(orb)
+        rng = theta_range(orb)
     return ExactSpecialPoint(typ, orb.value, orb, m["floquet"], bool(sp.located), detail, theta, rng)
-
-
-def sampled_theta_range(orbit: SwitchingOrbit, samples: int = 64) -> Tuple[float, float]:
-    """(min, max) of theta over the orbit's samples (where it is not certified: no
-    refinement of the extrema)."""
-    seq, flows = orbit.sequence, orbit.regions.flows
-    T = float(np.sum(orbit.durations))
-    lo, hi = np.inf, -np.inf
-    for k, r in enumerate(seq.regions):
-        fl = flows[r]
-        w = fl.weights(orbit.X[k])
-        th = fl.theta(w, segment_times(fl, w, max(float(orbit.durations[k]), 0.0), T, samples), order=0)[0]
-        lo, hi = min(lo, float(th.min())), max(hi, float(th.max()))
-    if seq.mirror:
-        lo, hi = min(lo, -hi), max(hi, -lo)
-    return lo, hi
 
 
 def _grazing_theta(m, detail) -> float:

@@ -32,20 +32,11 @@ def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 6
     (None if all are)."""
     bp = np.asarray(breakpoints, float)
     T = float(np.sum(durations))
-    lo_best, hi_best = np.inf, -np.inf
     samples_k = []
     for k, r in enumerate(regions):
         fl = flows[r]
-        tau = float(durations[k])
-        w = fl.weights(X[k])
-        # at least 8 samples per cycle of the fastest mode that contributes to theta'
-        # (a switch excites the high modes: ripples near the peak)
-        wl = np.abs(w * fl.lam)
-        sig = wl >= 1e-4 * wl.max() if wl.size and wl.max() > 0 else np.zeros(wl.size, bool)
-        fmax = float(np.abs(fl.lam.imag[sig]).max()) / (2 * np.pi) if sig.any() else 0.0
-        n = int(min(4096, max(8, np.ceil(samples * tau / T), np.ceil(8 * tau * fmax))))
-        t = np.linspace(0.0, tau, n + 1)
-        th, dth, _ = fl.theta(w, t)
+        sampled = _segment_samples(fl, X[k], float(durations[k]), T, samples)
+        _, w, t, th, dth = sampled
         lo = bp[r - 1] if r > 0 else None
         hi = bp[r] if r < bp.size else None
         for b, sg in ((lo, 1.0), (hi, -1.0)):
@@ -53,17 +44,48 @@ def certify_segments(flows, X, durations, regions, breakpoints, samples: int = 6
                 continue
             if not _inside(fl, w, t, sg * (th - b), sg * dth, b, sg, max_depth, end_tol):
                 return False, (np.nan, np.nan), k
-        samples_k.append((fl, w, t, th, dth))
-    # the extremes: refined on the segments whose extreme samples are within 5 % of the
-    # range of the orbit's extreme samples (the others cannot hold the extreme)
+        samples_k.append(sampled)
+    return True, _extremes(samples_k), None
+
+
+def _segment_samples(fl, x, tau: float, T: float, samples: int):
+    """``(fl, w, t, theta, theta')`` on a segment of duration ``tau`` (s) from the state
+    ``x`` in the region flow ``fl``: ``samples`` per period ``T`` of the orbit, at least 8
+    per segment and 8 per cycle of the fastest mode that contributes to theta' (a switch
+    excites the high modes: ripples near the peak)."""
+    w = fl.weights(x)
+    wl = np.abs(w * fl.lam)
+    sig = wl >= 1e-4 * wl.max() if wl.size and wl.max() > 0 else np.zeros(wl.size, bool)
+    fmax = float(np.abs(fl.lam.imag[sig]).max()) / (2 * np.pi) if sig.any() else 0.0
+    n = int(min(4096, max(8, np.ceil(samples * tau / T), np.ceil(8 * tau * fmax))))
+    t = np.linspace(0.0, tau, n + 1)
+    th, dth, _ = fl.theta(w, t)
+    return fl, w, t, th, dth
+
+
+def _extremes(samples_k) -> tuple:
+    """(theta_min, theta_max) over the segments' samples (:func:`_segment_samples`),
+    refined on the segments whose extreme samples are within 5 % of the range of the
+    orbit's extreme samples (the others cannot hold the extreme)."""
     smin = np.array([v[3].min() for v in samples_k])
     smax = np.array([v[3].max() for v in samples_k])
     span = float(smax.max() - smin.min())
-    for k in np.flatnonzero(smin <= smin.min() + 0.05 * span):
-        lo_best = min(lo_best, _segment_extreme(*samples_k[k], False))
-    for k in np.flatnonzero(smax >= smax.max() - 0.05 * span):
-        hi_best = max(hi_best, _segment_extreme(*samples_k[k], True))
-    return True, (lo_best, hi_best), None
+    lo_best = min(_segment_extreme(*samples_k[k], False) for k in np.flatnonzero(smin <= smin.min() + 0.05 * span))
+    hi_best = max(_segment_extreme(*samples_k[k], True) for k in np.flatnonzero(smax >= smax.max() - 0.05 * span))
+    return lo_best, hi_best
+
+
+def theta_range(orbit) -> tuple:
+    """(theta_min, theta_max) over a switching-time orbit's whole period, its extremes
+    refined as :func:`certify_orbit` refines them, without the proof that its segments
+    stay in their regions (for orbits that cannot have one: at a grazing point a crossing
+    is tangential). A segment of negative duration (a vanishing excursion's, at the
+    corrector's tolerance) counts as zero."""
+    seq, rs = orbit.sequence, orbit.regions
+    T = float(np.sum(orbit.durations))
+    lo, hi = _extremes([_segment_samples(rs.flows[r], orbit.X[k], max(float(orbit.durations[k]), 0.0), T,
+                                         32 if seq.mirror else 64) for k, r in enumerate(seq.regions)])
+    return (min(lo, -hi), max(hi, -lo)) if seq.mirror else (lo, hi)
 
 
 def certify_orbit(orbit):

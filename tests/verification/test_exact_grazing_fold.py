@@ -135,3 +135,47 @@ def test_lco3_alone_goes_through_a_vanishing_in_gap_segment(wing):
     assert 189.0 < np.min(b.speed) < 190.0 and np.max(b.speed) == pytest.approx(300.0)
     grazing = [sp["speed"] for sp in b.special_points if sp["type"] == "grazing"]
     assert any(abs(u - 201.44) < 0.01 for u in grazing), grazing
+
+
+def test_lco3_isola_from_a_time_response_as_exact_orbits_alone(wing):
+    """The case's seed (210 m/s, theta0 = 2.4 delta) traced as exact orbits alone
+    (``branches.method: exact``: the shooting orbit's own switching sequence seeds the
+    switching-time problem, no balance): LCO 3's isola, a closed loop between the exact
+    folds near 188.96 and 211.19 m/s (those the balance-seeded run locates on the same
+    isola; the balance's own folds 188.95 and 211.22, within its error), every point
+    certified. Independent check: the loop's stable orbits at 210 m/s, interpolated,
+    are the seeding orbit found by single shooting on the exact flow (theta_peak and
+    frequency to 1e-5)."""
+    from lco_continuation.cases.analysis import BranchSeed
+    from lco_continuation.hb.orbit_seeds import trace_exact_from_orbit
+    from lco_continuation.periodic.branch import BranchEnd
+    from lco_continuation.stages.branches import _orbit_seed
+    model, hinge, speeds, _ = wing
+    seed, text, flow = _orbit_seed(model, hinge, BranchSeed(speed=210.0, theta0_over_delta=2.4), hinge.breakpoints[-1])
+    assert seed is not None, text
+    lco, outcome = trace_exact_from_orbit(model, hinge, speeds, seed, TraceOptions(), [], 1, flow)
+    assert outcome.traced, outcome.text
+    assert all(e is BranchEnd.CLOSED_LOOP for e, _ in lco.exact.branches[0].ends), lco.exact.branches[0].ends
+    assert np.all(lco.has_exact_orbit)
+    folds = sorted(sp["speed"] for sp in lco.special_points if sp["type"] == "fold")
+    assert folds[0] == pytest.approx(188.96, abs=0.02) and folds[-1] == pytest.approx(211.19, abs=0.02), folds
+    stable = np.array([bool(s) for s in lco.stable])
+    U, th, f = lco.speed, lco.theta_peak, lco.frequency_hz
+    at = [j for j in range(len(U) - 1) if stable[j] and stable[j + 1] and (U[j] - 210.0) * (U[j + 1] - 210.0) <= 0]
+    assert at, "no stable step across 210 m/s"
+    for i in at:
+        w = (210.0 - U[i]) / (U[i + 1] - U[i])
+        assert th[i] + w * (th[i + 1] - th[i]) == pytest.approx(seed.theta_peak, rel=1e-5)
+        assert f[i] + w * (f[i + 1] - f[i]) == pytest.approx(1.0 / seed.period, rel=1e-5)
+    # the grazing points' theta_peak is refined as at every other point (the
+    # certificate cannot prove a grazing orbit's tangential crossing): against the
+    # orbit sampled densely on the exact flow (simulate.exact), 1e-6
+    from lco_continuation.model.piecewise import piecewise_system
+    from lco_continuation.simulate.exact import ExactFlow
+    grazing = [sp for sp in lco.exact.branches[0].special_points if sp.type == "grazing"]
+    assert grazing
+    for sp in grazing:
+        o = sp.orbit
+        r = ExactFlow(piecewise_system(model, sp.value, hinge)).propagate(
+            o.x0, o.period, t_eval=np.linspace(0.0, o.period, 200001), states=False)
+        assert max(abs(v) for v in sp.theta_range) == pytest.approx(np.abs(r.theta).max(), rel=1e-6), sp.value
