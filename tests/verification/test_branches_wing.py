@@ -212,7 +212,7 @@ def test_flutter_mode_branch_harmonic_convergence(flutter_mode_bilinear):
     born at the linear flutter speed with the full hinge stiffness), bilinear a = 0.1:
     the 1.2 kHz hinge mode is about the 40th harmonic of this LCO, so H = 27 leaves the
     balance more than 1 % off the exact orbits and the convergence ladder goes on past it
-    (docs/nonlinear.md: the case's run keeps H = 63, 4.6 % off over a branch to the
+    (docs/nonlinear.md: the case's run keeps H = 63, 3.2 % off over a branch to the
     amplitude limit, where the seeds at H = 27 are 1.8 % off: large orbits excite the
     hinge mode more): the branch kept is within 1 % or the closest of those traced, and
     its reported values are the exact orbits' (at 97 % of its points or more)."""
