@@ -142,8 +142,9 @@ def branches(results: dict, out: Path, summary: Optional[dict]) -> str:
         s = [p["speed"] for p in pts]
         err = b.get("hb_theta_peak_error")
         name = swatch(answers.family_color(b["id"]), f"LCO {b['id']}") \
-            if b.get("method") == "harmonic_balance" else escape(f"DF {b['id']}")
-        rows.append([name, escape(str(b.get("method", "")).replace("_", " ")), escape(str(b.get("harmonics"))),
+            if b.get("method") in LCO_METHODS else escape(f"DF {b['id']}")
+        H = b.get("harmonics")
+        rows.append([name, escape(str(b.get("method", "")).replace("_", " ")), escape("–" if H is None else str(H)),
                      len(pts), sum(1 for p in pts if p.get("exact_orbit")),
                      escape(span(min(s), max(s), "m/s") if s else "–"),
                      escape(percent(err) if err is not None else "–"),
@@ -176,25 +177,37 @@ def _seeds(summary: Optional[dict]) -> str:
             + table(rows, ("speed", "θ0 / δ", "duration", "branch", "outcome"), numeric=(0, 1, 2)))
 
 
+#: the results' methods of LCO branches (the others: describing-function families)
+LCO_METHODS = ("harmonic_balance", "exact")
+
+
 def _lowest_per_branch(summary: Optional[dict]) -> str:
+    """Per family its lowest speed: IPOPT's minimum on a harmonic-balance branch, the
+    lowest exact orbit or fold on a branch of exact orbits, against the continuation's
+    fold."""
     low = (summary or {}).get("lowest_lco_speed") or {}
-    rows = [[f"LCO {d.get('branch')}", quantity(d.get("speed"), "m/s"), d.get("status", ""),
+    per = low.get("per_branch") or []
+    if not per:
+        return ""
+    exact = all(d.get("method") == "exact" for d in per)
+    rows = [[f"LCO {d.get('branch')}", quantity(d.get("speed"), "m/s"),
+             "exact orbits" if d.get("method") == "exact" else f"IPOPT {d.get('status', '')}".strip(),
              str(d.get("active_bound") or "none").replace("_", " "),
              quantity(d.get("continuation_fold"), "m/s"),
              "–" if d.get("relative_difference") is None else f"{d['relative_difference']:.1e}"]
-            for d in low.get("per_branch") or []]
-    if not rows:
-        return ""
-    return ("<h3>Lowest speed per family</h3><p>Minimum speed subject to the harmonic-balance "
-            "equations (IPOPT), against the continuation's fold.</p>"
-            + table(rows, ("family", "IPOPT minimum", "IPOPT status", "bound active",
+            for d in per]
+    text = ("The lowest exact orbit or located fold of each branch of exact orbits (branches.method: "
+            "exact), against its lowest located fold." if exact else
+            "Minimum speed subject to the harmonic-balance equations (IPOPT), against the continuation's fold.")
+    return ("<h3>Lowest speed per family</h3><p>" + text + "</p>"
+            + table(rows, ("family", "lowest speed", "method", "bound active",
                            "continuation fold", "relative difference"), numeric=(1, 4, 5)))
 
 
 def _family_ids(results: dict) -> dict:
     """A harmonic-balance branch's ``family`` text -> "LCO <id>"."""
     br = results.get("branches") if isinstance(results.get("branches"), list) else []
-    return {b.get("family"): f"LCO {b['id']}" for b in br if b.get("method") == "harmonic_balance"}
+    return {b.get("family"): f"LCO {b['id']}" for b in br if b.get("method") in LCO_METHODS}
 
 
 def simulations(results: dict, out: Path) -> str:

@@ -238,7 +238,8 @@ def run(ctx) -> list:
     flutter_speed = (ctx.results.get("flutter") or {}).get("speed")
     _plots(ctx, lcos, df if cfg.parameter == "speed" and cfg.method != "harmonic_balance" else None, case,
            flutter_speed if cfg.parameter == "speed" else None,
-           ", ".join(str(h) for h in Hs) if Hs else str(H), artefact)
+           "exact periodic orbits" if cfg.method == "exact" else
+           f"harmonic balance, H = {', '.join(str(h) for h in Hs) if Hs else H}", artefact)
     return _with_lowest(sections, lowest, artefact, float(speeds[0]), summary["reason"])
 
 
@@ -250,12 +251,13 @@ def _with_lowest(sections, lowest, artefact, speed_start, reason):
     return Sections(sections, {"lowest_lco_speed": lowest_lco_speed(lowest, artefact, speed_start, reason)})
 
 
-def _plots(ctx, lcos, df, case, flutter_speed=None, harmonics=str(DEFAULT_HARMONICS), invalid_speeds=()):
+def _plots(ctx, lcos, df, case, flutter_speed, method: str, invalid_speeds):
+    """branches_amplitude.png and branches_frequency.png; ``method`` names how the branches
+    were traced (in the titles)."""
     import matplotlib.pyplot as plt
     from ..plotting.branches import plot_amplitude
     for name, q in (("branches_amplitude.png", "amplitude"), ("branches_frequency.png", "frequency")):
         fig, ax = plt.subplots(figsize=(12.5, 8.5), layout="constrained")
         plot_amplitude(lcos, df, ax=ax, quantity=q, flutter_speed=flutter_speed, invalid_speeds=invalid_speeds,
-                       title=f"{case.name}: LCO {'amplitude' if q == 'amplitude' else 'frequency'} "
-                             f"(harmonic balance, H = {harmonics})")
+                       title=f"{case.name}: LCO {'amplitude' if q == 'amplitude' else 'frequency'} ({method})")
         ctx.out.savefig(name, fig)

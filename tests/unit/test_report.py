@@ -132,3 +132,18 @@ def test_points_without_an_exact_orbit_are_listed_with_their_reason_not_as_solve
     assert any("Maximum_Iterations_Exceeded" in u for u in unconv)
     res["rfa"]["lag_optimization_status"] = "Solve_Succeeded"
     assert answers.unconverged(res) == []
+
+
+def test_branches_of_exact_orbits_are_lco_branches_with_their_lowest_exact_speed(tmp_path):
+    """``branches.method: exact``: its branches are named as LCO families (LCO N, the
+    ids the headline, the seeds and the plots use, not DF N), with no H, and the lowest
+    speed per family is the exact orbits' (no IPOPT run) and says so."""
+    from lco_continuation.reporting.detail import branches
+    b = dict(_branch([True, True]), method="exact", harmonics=None)
+    per = dict(_per_branch(1, 32.81, None, 32.81), method="exact")
+    html = branches({"branches": [b]}, tmp_path, {"lowest_lco_speed": {"per_branch": [per]}})
+    first = html.index("<tr><td>")
+    row = html[first:html.index("</tr>", first)]
+    assert "LCO 1" in row and "DF 1" not in row and "None" not in row
+    low = html[html.index("Lowest speed per family"):]
+    assert "lowest exact orbit or located fold" in low and "IPOPT" not in low and "exact orbits" in low
