@@ -76,21 +76,29 @@ def test_theta1_is_the_orbits_first_harmonic(both):
 
 
 def test_lowest_speed_is_the_exact_fold(tmp_path):
-    """Through the stage from a case file (``branches.method: exact``): results.json
-    branches of method "exact", every point with an exact orbit, the lowest LCO speed
-    the exact fold near 3.892 m/s (the balance's at H = 9: 3.8919, docs/nonlinear.md)."""
+    """Through the stage from a case file (``branches.method: exact``, with a seed):
+    results.json branches of method "exact", every point with an exact orbit, the lowest
+    LCO speed the exact fold near 3.892 m/s (the balance's at H = 9: 3.8919,
+    docs/nonlinear.md); the seed (a time response at 15 m/s from 2 delta over 20 s,
+    which settles on the section's high-frequency LCO, as the case's own time response
+    does) found on one of the branches, as branches_summary.json says."""
+    import json
     import yaml
     from pathlib import Path
     from lco_continuation.cases import parse_case
     from lco_continuation.pipeline import run_case
     data = yaml.safe_load(Path(CASE).read_text())
-    data.setdefault("branches", {}).update(method="exact")
+    data.setdefault("branches", {}).update(method="exact", seeds=[{"speed": 15.0, "theta0_over_delta": 2.0,
+                                                                   "duration": 20.0}])
     res = run_case(parse_case(data), tmp_path, only=["branches"], quiet=True, log=lambda m: None)
     brs = res["branches"]
     assert brs and all(b["method"] == "exact" for b in brs)
     assert all(b["exact_orbits"]["with_orbit"] == b["exact_orbits"]["points"] == len(b["points"]) for b in brs)
     low = res["lowest_lco_speed"]
     assert low["kind"] == "fold" and low["method"] == "exact" and low["speed"] == pytest.approx(3.8922, abs=2e-4)
+    (seed,) = json.loads((tmp_path / "branches_summary.json").read_text())["seeds"]
+    assert seed["branch"] in [b["id"] for b in brs] and not seed["traced"], seed
+    assert seed["outcome"].startswith(f"lies on branch {seed['branch']}"), seed
 
 
 def test_exact_method_refuses_a_hinge_parameter():

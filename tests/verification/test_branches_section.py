@@ -428,7 +428,7 @@ def _orbit_seed_of(model, hinge, b, i, label="seed"):
     flow = ExactFlow(piecewise_system(model, float(b.speed[i]), hinge))
     T, n = float(b.period[i]), 1024
     theta = flow.propagate(b.state0[i], T, t_eval=np.linspace(0.0, T, n + 1), states=False).theta[:n]
-    return OrbitSeed(float(b.speed[i]), T, np.asarray(theta), float(b.theta_peak[i]), label)
+    return OrbitSeed(float(b.speed[i]), T, np.asarray(theta), float(b.theta_peak[i]), label, b.state0[i])
 
 
 def test_a_branch_seeded_by_one_of_its_orbits_is_the_same_branch(traced):
@@ -459,3 +459,44 @@ def test_a_branch_seeded_by_one_of_its_orbits_is_the_same_branch(traced):
         return sorted(sp["speed"] for sp in lco.special_points
                       if sp["type"] == "fold" and sp["source"] == "harmonic_balance" and sp["located"])
     assert folds(again) == pytest.approx(folds(b), abs=tol)
+
+
+def test_an_exact_branch_seeded_by_one_of_its_orbits_is_the_same_exact_branch(traced):
+    """``branches.seeds`` with ``branches.method: exact`` (hb.orbit_seeds.
+    trace_exact_from_orbit: the orbit's own switching sequence, read from the exact flow,
+    seeds the switching-time problem): an orbit of a traced exact branch is reported as
+    lying on it; seeded with no branch traced before, it is that branch again, from an
+    independent seed (the switches of a time-integrated orbit instead of a balance point):
+    the same span of speeds and the same located exact folds, completed."""
+    from lco_continuation.hb.exact_tracing import trace_exact_branches
+    from lco_continuation.hb.orbit_seeds import trace_exact_from_orbit
+    from lco_continuation.model import piecewise_system
+    from lco_continuation.periodic.branch import BranchEnd
+    from lco_continuation.simulate import ExactFlow
+    model, _, hinge, _, df = traced
+    opts = TraceOptions(harmonics=9)
+    ex = trace_exact_branches(model, hinge, SPEEDS, opts, df)
+    b = max(ex, key=len)
+    stable = [i for i in range(len(b)) if b.stable[i]]
+    i = stable[len(stable) // 2]
+    seed = _orbit_seed_of(model, hinge, b, i)
+    flow = ExactFlow(piecewise_system(model, seed.speed, hinge))
+    lco, outcome = trace_exact_from_orbit(model, hinge, SPEEDS, seed, opts, ex, len(ex) + 1, flow)
+    assert lco is None and not outcome.traced and outcome.branch == b.id, outcome
+    again, outcome = trace_exact_from_orbit(model, hinge, SPEEDS, seed, opts, [], 1, flow)
+    assert again is not None and outcome.traced and again.completed, outcome
+    assert again.method == "exact" and np.all(again.has_exact_orbit)
+    # the same ends (grazing where no excursion is left, at the speed whose
+    # located grazing extremum is within 1e-11 of the gap: 1e-4 relative, and the
+    # amplitude limit, a step beyond it) and the same located folds (1e-6 of the range)
+    ends = [[e for e, _ in x.exact.branches[0].ends] for x in (b, again)]
+    assert ends[0] == ends[1] and BranchEnd.GRAZING in ends[0], ends
+    graze = [[sp["speed"] for sp in x.special_points if sp["type"] == "grazing"] for x in (b, again)]
+    assert graze[0] and len(graze[1]) == len(graze[0])
+    for u in graze[0]:
+        assert min(graze[1], key=lambda v: abs(v - u)) == pytest.approx(u, rel=1e-4)
+
+    def folds(lco):
+        return sorted(sp["speed"] for sp in lco.special_points if sp["type"] == "fold" and sp["located"])
+    tol = 1e-6 * (SPEEDS[-1] - SPEEDS[0])
+    assert len(folds(b)) >= 1 and folds(again) == pytest.approx(folds(b), abs=tol)
