@@ -11,6 +11,11 @@ from . import answers
 from .html import figure, key_value, swatch, table
 from .units import number, percent, quantity, span, spans
 
+
+#: the results' methods of LCO branches (the others: describing-function families)
+LCO_METHODS = ("harmonic_balance", "exact")
+
+
 RESPONSE_MEANING = {
     "decay": "the motion dies out",
     "lco": "a limit-cycle oscillation: sustained, repeating after one period at constant amplitude",
@@ -177,10 +182,6 @@ def _seeds(summary: Optional[dict]) -> str:
             + table(rows, ("speed", "θ0 / δ", "duration", "branch", "outcome"), numeric=(0, 1, 2)))
 
 
-#: the results' methods of LCO branches (the others: describing-function families)
-LCO_METHODS = ("harmonic_balance", "exact")
-
-
 def _lowest_per_branch(summary: Optional[dict]) -> str:
     """Per family its lowest speed: IPOPT's minimum on a harmonic-balance branch, the
     lowest exact orbit or fold on a branch of exact orbits, against the continuation's
@@ -205,7 +206,7 @@ def _lowest_per_branch(summary: Optional[dict]) -> str:
 
 
 def _family_ids(results: dict) -> dict:
-    """A harmonic-balance branch's ``family`` text -> "LCO <id>"."""
+    """An LCO branch's ``family`` text -> "LCO <id>"."""
     br = results.get("branches") if isinstance(results.get("branches"), list) else []
     return {b.get("family"): f"LCO {b['id']}" for b in br if b.get("method") in LCO_METHODS}
 
