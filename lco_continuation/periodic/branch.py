@@ -29,6 +29,7 @@ from ..continuation import ContinuationOptions, End, Event, Stop, continuation, 
 from .certificate import certify_orbit, excursion_times, interior_margin, theta_range
 from .floquet import Floquet, floquet, stability_change
 from .joining import KnownOrbits
+from .leaving import leaving_orbit
 from .sequence import merged_durations, split_durations
 from .switching import SwitchingOrbit, SwitchingProblem, rotation, state_scales
 
@@ -506,8 +507,9 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
             last = pts[-1]
             nxt = _merge_start(problem, before, last, _k_short(before, change[1]))
         if nxt is LEAVES_SWITCHING:
+            _locate_leaving(pieces[-1], problem, pts, _k_short(before, change[1]))
             return pieces, (BranchEnd.GRAZING, f"grazing at {problem.family.parameter} = "
-                            f"{before['orbit'].value:.6g}: no excursion left beyond a breakpoint")
+                            f"{pieces[-1].points[-1]['orbit'].value:.6g}: no excursion left beyond a breakpoint")
         if nxt is None:
             return pieces, (BranchEnd.NOT_CERTIFIED, f"no orbit with the new switching sequence after "
                             f"grazing at {problem.family.parameter} = {before['orbit'].value:.6g} "
@@ -516,6 +518,24 @@ def _trace_direction(problem: SwitchingProblem, orbit: SwitchingOrbit, direction
         head = [dict(before, orbit=problem.orbit(zg[:-1], zg[-1]))]
         u0, p0 = problem.pack(start.x0, start.durations, start.value)
     return pieces, (BranchEnd.SEQUENCE_CHANGES, f"more than {opts.max_changes} switching-sequence changes")
+
+
+def _locate_leaving(piece: "_Piece", problem: SwitchingProblem, pts: list, k: int) -> None:
+    """Where the event location of the grazing point at which the orbit's last excursion
+    (segment k) vanishes did not converge (the switching problem is singular there), the
+    piece's last point and that special point become the orbit built at the region's
+    flutter point (:func:`.leaving.leaving_orbit`), located."""
+    sp = next((x for x in reversed(piece.special) if x.type == "grazing" and x.detail == "excursion vanishes"), None)
+    if sp is None or sp.located or len(pts) < 2:
+        return
+    orb = leaving_orbit(problem, pts[-1]["orbit"], pts[-2]["orbit"], k)
+    if orb is None:
+        return
+    m = _monitor(problem)(*problem.pack(orb.x0, orb.durations, orb.value))
+    piece.points[-1] = m
+    piece.special[piece.special.index(sp)] = ExactSpecialPoint(
+        "grazing", orb.value, m["orbit"], m["floquet"], True, sp.detail, sp.theta,
+        (float(m["theta_min"]), float(m["theta_max"])))
 
 
 #: a piece stopped at its point limit goes on rescaled where its last orbit's states
