@@ -2,10 +2,10 @@
 one region: there it is a periodic orbit of that region's affine flow, x(t) = x_eq +
 Re(a v e^{i omega t}), which exists only where a pair of the region matrix's eigenvalues
 lies on the imaginary axis (the region's own linear flutter point), with its extremum of
-theta on the breakpoint. Located as that crossing (Brent's method on the eigenvalue's
-real part) and built in closed form, instead of by the continuation's event location,
-where the switching problem is singular (the excursion's two crossings coincide at a
-tangency).
+theta on the breakpoint. It is located as that crossing (Brent's method on the
+eigenvalue's real part) and built in closed form where the continuation's event
+location does not converge: the switching problem is singular there (the excursion's
+two crossings coincide at a tangency). periodic/branch.py calls it at such an end.
 """
 from __future__ import annotations
 
