@@ -8,24 +8,20 @@ exact flow (simulate.exact)."""
 import numpy as np
 import pytest
 
-from lco_continuation.api import typical_section_model
-from lco_continuation.cases import load_case
 from lco_continuation.flutter import flutter_crossings
 from lco_continuation.hb.exact_tracing import trace_exact_branches
 from lco_continuation.hb.tracing import TraceOptions
 from lco_continuation.model.piecewise import piecewise_system
-from lco_continuation.nonlinear.describing import describing_function_branches
 from lco_continuation.periodic.branch import BranchEnd
 from lco_continuation.simulate.exact import ExactFlow
+from section_points import section_families
 
 SPEEDS = np.arange(2.0, 26.01, 0.25)
 
 
 @pytest.fixture(scope="module")
 def section():
-    case = load_case("cases/conner1997_typical_section.yaml")
-    model, hinge = typical_section_model(case), case.hinge_law()
-    df = describing_function_branches(model, hinge, SPEEDS)
+    model, hinge, df = section_families(SPEEDS)
     return model, hinge, trace_exact_branches(model, hinge, SPEEDS, TraceOptions(harmonics=9), df)
 
 
