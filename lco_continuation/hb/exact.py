@@ -67,10 +67,10 @@ def orbit_of_switches(hb, switches, period: float, value: float):
     """The certified exact orbit (period about ``period``, s) at the parameter ``value``
     seeded by ``switches`` = ``(X, durations, regions, levels)`` (the states at the
     switches, from the balance or from a time response: periodic.shooting.switches_of),
-    on the half period for a
-    symmetric orbit of a symmetric system, with excursions the certificate finds inserted
-    into the sequence; and the :class:`SwitchingProblem` it solves (on ``hb``'s family and
-    scales). None if Newton fails or the certificate does."""
+    on the half period for a symmetric orbit of a symmetric system, with excursions the
+    certificate finds inserted into the sequence; and the :class:`SwitchingProblem` it
+    solves (on ``hb``'s family and scales). None if Newton fails or the certificate
+    does."""
     X, dur, regions, levels = switches
     fam = family_of(hb)
     seq = SwitchingSequence(regions, levels, hb.hinge.n_regions)

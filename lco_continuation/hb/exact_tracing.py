@@ -32,14 +32,19 @@ def trace_exact_branches(model, hinge, speeds: Sequence[float], options: TraceOp
     sequence change it cannot follow leaves the rest of the family to another), at most
     :data:`BRANCHES_PER_FAMILY`; a seed on a branch already traced is skipped. The
     balance seeds use ``options.harmonics`` (9 if None)."""
-    opts = options if options.harmonics else replace(options, harmonics=9)
-    tr = _Tracer(model, hinge, opts, speeds)
+    tr = exact_tracer(model, hinge, options, speeds)
+    opts = tr.opts
     out: List[LCOBranch] = []
     for fam in df.families:
         start = len(out)
         _family_branches(tr, fam, out, log)
         out[start:] = _without_contained(out[start:], opts.amplitude_max * tr.delta, log)
     return _renumbered(out, log)
+
+
+def exact_tracer(model, hinge, options: TraceOptions, speeds) -> _Tracer:
+    """The tracer whose balance seeds the exact branches: ``options.harmonics``, 9 if None."""
+    return _Tracer(model, hinge, options if options.harmonics else replace(options, harmonics=9), speeds)
 
 
 def _renumbered(branches: List[LCOBranch], log) -> List[LCOBranch]:

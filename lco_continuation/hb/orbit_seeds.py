@@ -25,7 +25,7 @@ from ..periodic.shooting import switches_of
 from ..simulate.classify import BranchCurve, match_orbit
 from . import fourier
 from .exact import orbit_of_switches
-from .exact_tracing import branch_options, exact_lco
+from .exact_tracing import branch_options, exact_lco, exact_tracer
 from .families import HARMONICS_LADDER, _stalled, chosen_harmonics
 from .tracing import LCOBranch, TraceOptions, _Tracer, _to_lco, hb_error
 
@@ -120,6 +120,16 @@ def holds_orbit(branch: LCOBranch, seed: OrbitSeed, tol: float = ON_BRANCH_TOLER
     return match_orbit(seed.speed, 1.0 / seed.period, seed.theta_peak, [curve], tolerance=tol) is not None
 
 
+def _lying_on(out: Sequence[LCOBranch], seed: OrbitSeed) -> Optional[SeedOutcome]:
+    """The outcome of a seed whose orbit lies on a branch of ``out`` (:func:`holds_orbit`),
+    or None."""
+    on = [b.id for b in out if holds_orbit(b, seed)]
+    if not on:
+        return None
+    return SeedOutcome(seed.label, on[0], False, f"lies on branch {on[0]} (theta_peak and "
+                       f"frequency within {ON_BRANCH_TOLERANCE:.0%} at {seed.speed:g} m/s)")
+
+
 def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOptions, out: Sequence[LCOBranch],
                      bid: int, ladder: Sequence[int] = HARMONICS_LADDER) -> Tuple[Optional[LCOBranch], SeedOutcome]:
     """The branch through the orbit ``seed`` (id ``bid``), continued both ways in speed,
@@ -128,10 +138,9 @@ def trace_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: TraceOption
     Where ``options.harmonics`` is None, H starts at the seed's (:func:`seeded_balance`)
     and climbs ``ladder`` while the branch is not within 1 % of its exact orbits, as a
     family's does (:func:`.families.chosen_harmonics`, :func:`.families._stalled`)."""
-    on = [b.id for b in out if holds_orbit(b, seed)]
-    if on:
-        return None, SeedOutcome(seed.label, on[0], False, f"lies on branch {on[0]} (theta_peak and "
-                                 f"frequency within {ON_BRANCH_TOLERANCE:.0%} at {seed.speed:g} m/s)")
+    lying = _lying_on(out, seed)
+    if lying is not None:
+        return None, lying
     found, text, record = seeded_balance(model, hinge, speeds, seed, options, ladder)
     if found is None:
         return None, SeedOutcome(seed.label, None, False, text)
@@ -173,14 +182,13 @@ def trace_exact_from_orbit(model, hinge, speeds, seed: OrbitSeed, options: Trace
     orbit's switching sequence read from the flow (periodic.shooting.switches_of) seeds
     the switching-time problem, and the branch is traced as a family's in
     ``branches.method: exact`` (.exact_tracing)."""
-    on = [b.id for b in out if holds_orbit(b, seed)]
-    if on:
-        return None, SeedOutcome(seed.label, on[0], False, f"lies on branch {on[0]} (theta_peak and "
-                                 f"frequency within {ON_BRANCH_TOLERANCE:.0%} at {seed.speed:g} m/s)")
+    lying = _lying_on(out, seed)
+    if lying is not None:
+        return None, lying
     switches = switches_of(flow, seed.state0, seed.period)
     if switches is None:
         return None, SeedOutcome(seed.label, None, False, "theta crosses no breakpoint on the orbit: no branch")
-    tr = _Tracer(model, hinge, options if options.harmonics else replace(options, harmonics=9), speeds)
+    tr = exact_tracer(model, hinge, options, speeds)
     hb = tr.problem(omega_scale=2.0 * np.pi / seed.period)
     found = orbit_of_switches(hb, switches, seed.period, seed.speed)
     if found is None:

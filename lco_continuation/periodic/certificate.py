@@ -83,9 +83,8 @@ def theta_range(orbit) -> tuple:
     corrector's tolerance) counts as zero."""
     seq, rs = orbit.sequence, orbit.regions
     T = float(np.sum(orbit.durations))
-    lo, hi = _extremes([_segment_samples(rs.flows[r], orbit.X[k], max(float(orbit.durations[k]), 0.0), T,
-                                         32 if seq.mirror else 64) for k, r in enumerate(seq.regions)])
-    return (min(lo, -hi), max(hi, -lo)) if seq.mirror else (lo, hi)
+    return _whole_period(_extremes([_segment_samples(rs.flows[r], orbit.X[k], max(float(orbit.durations[k]), 0.0),
+                                                     T, _per_period(seq)) for k, r in enumerate(seq.regions)]), seq)
 
 
 def certify_orbit(orbit):
@@ -97,11 +96,20 @@ def certify_orbit(orbit):
     seq, rs = orbit.sequence, orbit.regions
     bp = rs.breakpoints
     good, rng, kbad = certify_segments(rs.flows, orbit.X, orbit.durations, np.array(seq.regions), bp,
-                                       samples=32 if seq.mirror else 64,
-                                       end_tol=1e-8 * float(np.abs(bp).max()))
-    if seq.mirror and good:
-        rng = (min(rng[0], -rng[1]), max(rng[1], -rng[0]))
-    return good, tuple(rng), kbad
+                                       samples=_per_period(seq), end_tol=1e-8 * float(np.abs(bp).max()))
+    return good, (_whole_period(rng, seq) if good else tuple(rng)), kbad
+
+
+def _per_period(sequence) -> int:
+    """Samples per period of an orbit of ``sequence`` (per half period for a mirror one)."""
+    return 32 if sequence.mirror else 64
+
+
+def _whole_period(rng, sequence) -> tuple:
+    """theta's (min, max) over the whole period from ``rng`` over the orbit's segments
+    (for a mirror sequence its half period: the other half is mirrored, -theta)."""
+    lo, hi = rng
+    return (min(lo, -hi), max(hi, -lo)) if sequence.mirror else (lo, hi)
 
 
 def _segment_extreme(fl, w, t, th, dth, is_max: bool, keep: int = 3) -> float:
