@@ -56,11 +56,13 @@ class _Corrected:
         return PointView(self.z[:n], float(self.z[n]), self.tangent, self.J, self.monitor)
 
 
-def _newton(problem, z, opts, bordered: Optional[Tuple[np.ndarray, np.ndarray]]):
+def _newton(problem, z, opts, bordered: Optional[Tuple[np.ndarray, np.ndarray]], predicted: bool = False):
     """Newton on F(z) = 0 with, if ``bordered = (t, z_pred)``, the hyperplane equation
-    t . (z - z_pred) = 0 (pseudo-arclength), else with p fixed; a converged point the
-    problem finds inadmissible is a failed correction (its reason in ``why``)."""
-    c = _newton_iterations(problem, z, opts, bordered)
+    t . (z - z_pred) = 0 (pseudo-arclength), else with p fixed (``predicted``: z is a
+    predictor, accepted as it is where its residual already meets the tolerance); a
+    converged point the problem finds inadmissible is a failed correction (its reason
+    in ``why``)."""
+    c = _newton_iterations(problem, z, opts, bordered, predicted)
     if c.ok and problem.inadmissible is not None:
         n = problem.n_unknowns
         why = problem.inadmissible(c.z[:n], float(c.z[n]))
@@ -69,7 +71,7 @@ def _newton(problem, z, opts, bordered: Optional[Tuple[np.ndarray, np.ndarray]])
     return c
 
 
-def _newton_iterations(problem, z, opts, bordered):
+def _newton_iterations(problem, z, opts, bordered, predicted=False):
     n = problem.n_unknowns
     z = np.array(z, float)
     resnorm = np.inf
@@ -86,7 +88,7 @@ def _newton_iterations(problem, z, opts, bordered):
             # not converging (Newton from a good predictor contracts quadratically)
             return _Corrected(z, F, J, it, False, resnorm_new)
         resnorm = resnorm_new
-        if resnorm <= opts.newton_tol and (it > 1 or bordered is not None):
+        if resnorm <= opts.newton_tol and (it > 1 or bordered is not None or predicted):
             # converged at this evaluation: F and J belong to z (no step, no re-evaluation;
             # the hyperplane equation holds exactly after any Newton step)
             return _Corrected(z, F, J, it, True, resnorm)
@@ -387,11 +389,15 @@ def _branch(problem, opts, points, sps, completed, reason, end, stop_kinds=()) -
 
 
 def _step(problem, a, ds: float, opts):
-    """The predictor-corrector step of length ``ds`` from point ``a``: ``(point, "")``,
+    """The predictor-corrector step of length ``ds`` from point ``a`` (corrected on the
+    arclength hyperplane, or at the predicted p: ``hold_parameter``): ``(point, "")``,
     or ``(point, why it is rejected)`` (Newton failed, the tangent turned by more than
     ``max_angle``, the corrector moved farther than ``max_correction`` steps)."""
     zp = a.z + ds * a.tangent
-    b = _newton(problem, zp, opts, (a.tangent, zp))
+    if opts.hold_parameter is not None and abs(a.tangent[-1]) >= opts.hold_parameter:
+        b = _newton(problem, zp, opts, None, predicted=True)
+    else:
+        b = _newton(problem, zp, opts, (a.tangent, zp))
     if not b.ok:
         return b, (f"inadmissible point ({b.why})" if b.why else
                    f"Newton residual {b.resnorm:.3g} after {b.iterations} iterations")
@@ -502,6 +508,8 @@ def _events_between(evs, a, b, tests_prev, n, opts, locate, ds_hint, sps, idx, l
             c, g, ok = b, gb, False
         else:
             g = _safe_test_fn(e.test, c.view(n))
+            if ok and e.classify_located is not None:
+                typ = e.classify_located(c.view(n)) or typ
         found.append((float(np.linalg.norm(c.z - a.z)), SpecialPoint(
             typ, idx, c.z[:n].copy(), float(c.z[n]), c.tangent.copy(), float(g), bool(ok),
             dict(c.monitor))))

@@ -31,13 +31,17 @@ class Event:
     tolerance relative to the step (None: the options' ``event_tol``); ``value_tol``:
     the location also ends at a point where ``|test| <= value_tol`` (a test whose
     values near its zero are at the level of the corrector's tolerance cannot locate
-    it closer in the arclength)."""
+    it closer in the arclength). ``classify_located(point) -> str | None``: the type
+    from the located point itself, used instead of ``classify``'s where the location
+    converged and it returns one (the step's two ends can disagree with what happens
+    at the zero when something else changes within the same step)."""
 
     name: str
     test: Callable[[PointView], float]
     classify: Optional[Callable[[PointView, PointView], Optional[str]]] = None
     tol: Optional[float] = None
     value_tol: float = 0.0
+    classify_located: Optional[Callable[[PointView], Optional[str]]] = None
 
 
 def fold_test(point: PointView) -> float:

@@ -45,6 +45,13 @@ class ContinuationOptions:
       passes within this distance of its first point, after ``closed_loop_min_points``
       points, is *completed* as a closed loop (an isola); continued both ways, it is not
       continued the other way from its start.
+    - ``hold_parameter``: where the tangent's parameter component is at least this in
+      magnitude (None: never), the corrector holds p at its predicted value instead of
+      correcting on the arclength hyperplane: a local parameterization by p, the
+      unknown PITCON fixes where it is the tangent's leading component (Rheinboldt &
+      Burkardt, ACM TOMS 9, 1983). The curve then crosses p = const at an angle of at
+      least arcsin of the threshold, and what the problem computes from p alone (e.g.
+      an eigendecomposition) is computed once per step instead of at every iterate.
     """
 
     ds: float = 0.05
@@ -73,6 +80,7 @@ class ContinuationOptions:
     fold_tol: Optional[float] = None
     closed_loop_tol: Optional[float] = None
     closed_loop_min_points: int = 10
+    hold_parameter: Optional[float] = None
 
     def __post_init__(self):
         if not 0 < self.ds_min <= self.ds <= self.ds_max:
@@ -83,6 +91,8 @@ class ContinuationOptions:
             raise ValueError("max_points must be at least 2")
         if not self.p_min < self.p_max:
             raise ValueError("need p_min < p_max")
+        if self.hold_parameter is not None and not 0 < self.hold_parameter <= 1:
+            raise ValueError("need 0 < hold_parameter <= 1")
 
     def with_(self, **changes) -> "ContinuationOptions":
         """A copy with some settings changed."""

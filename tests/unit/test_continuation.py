@@ -1,4 +1,5 @@
 """Generic pseudo-arclength continuation on analytic problems whose answer is known."""
+import collections
 from dataclasses import replace
 import numpy as np
 import pytest
@@ -328,3 +329,60 @@ def test_a_residual_evaluated_with_noise_above_the_tolerance_is_accepted_at_its_
     br = continuation(prob, [0.7 ** 3], 0.7, replace(opts, noise_floor=True))
     assert br.completed and "left the parameter range" in br.reason, br.reason
     assert np.max(np.abs(br.u[:, 0] - br.p ** 3)) < 3 * a
+
+
+def test_held_parameter_steps_evaluate_the_problem_at_one_parameter_value_each():
+    """``hold_parameter``: where the tangent's p component is at least the threshold the
+    corrector holds p at its predicted value, so a step evaluates the problem at one p
+    (what depends on p alone, e.g. an eigendecomposition, is built once per step); where
+    it is smaller (near the folds) it corrects on the arclength hyperplane. On the cubic
+    x^3 - x + p = 0 traced over both folds the branch, its points and its folds are the
+    same curve and values as the plain corrector's, and p is evaluated at fewer values."""
+    for_p = []
+
+    def residual(u, p):
+        for_p.append(float(p))
+        return np.array([u[0] ** 3 - u[0] + p])
+
+    prob = ContinuationProblem(residual, lambda u, p: np.array([[3 * u[0] ** 2 - 1, 1.0]]), 1, "p")
+    opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=-1.0, p_max=1.0)
+    plain = continuation(prob, [-1.2], -1.2 + 1.2 ** 3, opts, direction=-1)
+    repeats_plain = len(for_p) - len(set(for_p))
+    for_p.clear()
+    held = continuation(prob, [-1.2], -1.2 + 1.2 ** 3, replace(opts, hold_parameter=0.5), direction=-1)
+    assert held.completed and "left the parameter range" in held.reason
+    assert np.max(np.abs(held.u[:, 0] ** 3 - held.u[:, 0] + held.p)) < 1e-9
+    pf = 2 / (3 * np.sqrt(3))
+    assert sorted(sp.p for sp in held.special("fold")) == pytest.approx([-pf, pf], abs=1e-9)
+    assert sorted(sp.p for sp in plain.special("fold")) == pytest.approx([-pf, pf], abs=1e-9)
+    # a step from a point with |t_p| >= 0.5 evaluates at its predicted p only: the
+    # accepted point's p was evaluated at every iteration of its corrector (at least
+    # twice: the predictor and the converged iterate), where the arclength corrector
+    # moves p at every iteration
+    steep = np.abs(held.tangent[:-1, -1]) >= 0.5
+    assert steep.sum() > 10 and (~steep).sum() > 4
+    counts = collections.Counter(for_p)
+    assert all(counts[p] >= 2 for p, it in zip(held.p[1:][steep], held.newton_iterations[1:][steep]) if it >= 2)
+    # the plain corrector moves p at every iteration (it repeats a value only in the
+    # start's correction at fixed p); the held one repeats it at least once per held step
+    assert len(for_p) - len(counts) >= repeats_plain + steep.sum()
+
+
+def test_a_located_event_takes_the_type_its_located_point_gives():
+    """``Event.classify_located``: where the location converges, the located point's
+    own type replaces the one ``classify`` gave from the step's two ends; where the
+    located point gives none, the ends' type stays."""
+    def test(v):
+        return v.p - 0.3
+
+    def ends(a, b):
+        return "from_the_ends"
+    opts = ContinuationOptions(ds=0.05, ds_max=0.1, p_min=-1.0, p_max=1.0)
+    for located, want in ((lambda v: "at_the_zero" if abs(v.p - 0.3) < 1e-5 else "elsewhere", "at_the_zero"),
+                          (lambda v: None, "from_the_ends")):
+        ev = Event("crossing", test, ends, classify_located=located)
+        br = continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts, direction=-1, events=[ev])
+        sps = [sp for sp in br.special_points if sp.type in ("at_the_zero", "from_the_ends", "elsewhere")]
+        # the S-shaped curve crosses p = 0.3 on each of its three sheets
+        assert len(sps) == 3 and all(sp.located and sp.type == want for sp in sps)
+        assert [sp.p for sp in sps] == pytest.approx([0.3] * 3, abs=1e-6)
