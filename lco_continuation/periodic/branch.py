@@ -27,7 +27,7 @@ import numpy as np
 
 from ..continuation import ContinuationOptions, End, Event, Stop, continuation, correct
 from .certificate import certify_orbit, excursion_times, interior_margin, theta_range
-from .floquet import Floquet, floquet, stability_change
+from .floquet import Floquet, crossing_type, floquet, stability_change
 from .joining import KnownOrbits
 from .leaving import leaving_orbit
 from .sequence import merged_durations, split_durations
@@ -165,7 +165,8 @@ def _events():
     # of the square root of the corrector's tolerance: its values scatter there)
     return [Event("grazing_appears", lambda v: v.monitor["margin"], value_tol=1e-11),
             Event("grazing_vanishes", lambda v: v.monitor["shortest"], value_tol=VANISHED),
-            Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify, tol=1e-6)]
+            Event("stability", lambda v: v.monitor["max_modulus"] - 1.0, classify, tol=1e-6,
+                  classify_located=lambda v: crossing_type(v.monitor["floquet"]))]
 
 
 def _stop(watch: _Watch, opts: ExactOptions, problem: SwitchingProblem, known: Optional[KnownOrbits],

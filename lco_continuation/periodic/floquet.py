@@ -104,3 +104,26 @@ def stability_change(before: Floquet, after: Floquet, fold: bool) -> Optional[st
         if hb[1] != ha[1]:
             return None           # a fold of symmetric orbits
     return "branch_point" if ob[1] != oa[1] else None
+
+
+def crossing_type(f: Floquet) -> Optional[str]:
+    """The bifurcation at an orbit on the stability boundary, whose largest non-trivial
+    multiplier lies on the unit circle (a located zero of ``max_modulus - 1``), from
+    that multiplier itself: "neimark_sacker" (complex), "period_doubling" (-1),
+    "symmetry_breaking" (+1 with a symmetric orbit's half-period eigenvalue at +1) or
+    "branch_point" (+1); None for a fold of symmetric orbits (half-period eigenvalue at
+    -1) or without finite multipliers. The two orbits of a step across the boundary
+    can disagree with it: a complex pair that crosses the circle and meets the real
+    axis within the same step leaves a real multiplier outside at the step's end."""
+    m = f.multipliers[1:]
+    if not m.size or not np.all(np.isfinite(m)):
+        return None
+    c = m[int(np.argmax(np.abs(m)))]
+    if abs(c.imag) > 1e-6 * abs(c):
+        return "neimark_sacker"
+    if c.real < 0:
+        return "period_doubling"
+    if f.half is not None:
+        nu = np.delete(f.half, int(np.argmin(np.abs(f.half + 1.0))))
+        return "symmetry_breaking" if nu[int(np.argmax(np.abs(nu)))].real > 0 else None
+    return "branch_point"
