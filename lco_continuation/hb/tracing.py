@@ -321,11 +321,13 @@ class _Tracer:
         else:
             pmin, pmax = (x / hb.parameter_scale for x in self.parameter_range)
         o = self.opts
+        # p held in the corrector where the tangent's p component is at least 0.5 (away
+        # from folds): the resolvent's eigendecomposition is then built once per step
         return ContinuationOptions(ds=o.ds, ds_min=o.ds_min, ds_max=o.ds_max, max_points=o.max_points,
                                    p_min=pmin, p_max=pmax, newton_tol=1e-9, step_tol=1e-11,
                                    newton_max_iter=10, newton_target=5, max_angle=0.3,
                                    event_tol=o.event_tol, solve_round_off=True,
-                                   closed_loop_tol=CLOSED_LOOP_TOL)
+                                   closed_loop_tol=CLOSED_LOOP_TOL, hold_parameter=0.5)
 
     def trace(self, hb, u0, p0, start_constraint=None):
         return continuation_both_ways(hb.continuation_problem(), u0, p0, self.options(hb),
