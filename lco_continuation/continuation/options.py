@@ -47,11 +47,11 @@ class ContinuationOptions:
       continued the other way from its start.
     - ``hold_parameter``: where the tangent's parameter component is at least this in
       magnitude (None: never), the corrector holds p at its predicted value instead of
-      correcting on the arclength hyperplane: a local parameterization by p, the
-      unknown PITCON fixes where it is the tangent's leading component (Rheinboldt &
-      Burkardt, ACM TOMS 9, 1983). The curve then crosses p = const at an angle of at
-      least arcsin of the threshold, and what the problem computes from p alone (e.g.
-      an eigendecomposition) is computed once per step instead of at every iterate.
+      correcting on the arclength hyperplane: a local parameterization by p (PITCON
+      fixes the tangent's leading component; Rheinboldt & Burkardt, ACM TOMS 9, 1983).
+      The curve then crosses p = const at an angle of at least arcsin of the threshold,
+      and what the problem computes from p alone (e.g. an eigendecomposition) is
+      computed once per step instead of at every iterate.
     """
 
     ds: float = 0.05
