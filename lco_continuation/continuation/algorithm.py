@@ -389,15 +389,23 @@ def _branch(problem, opts, points, sps, completed, reason, end, stop_kinds=()) -
 
 
 def _step(problem, a, ds: float, opts):
-    """The predictor-corrector step of length ``ds`` from point ``a`` (corrected on the
-    arclength hyperplane, or at the predicted p: ``hold_parameter``): ``(point, "")``,
+    """The predictor-corrector step of length ``ds`` from point ``a``: ``(point, "")``,
     or ``(point, why it is rejected)`` (Newton failed, the tangent turned by more than
-    ``max_angle``, the corrector moved farther than ``max_correction`` steps)."""
+    ``max_angle``, the corrector moved farther than ``max_correction`` steps). Corrected
+    at the predicted p where ``hold_parameter`` says so, and on the arclength
+    hyperplane where that is not so or the held step is rejected (where the curve turns
+    within the step, p = const can cut it far from the predictor)."""
     zp = a.z + ds * a.tangent
     if opts.hold_parameter is not None and abs(a.tangent[-1]) >= opts.hold_parameter:
-        b = _newton(problem, zp, opts, None, predicted=True)
-    else:
-        b = _newton(problem, zp, opts, (a.tangent, zp))
+        b, fail = _checked_step(a, _newton(problem, zp, opts, None, predicted=True), zp, ds, opts)
+        if not fail:
+            return b, fail
+    return _checked_step(a, _newton(problem, zp, opts, (a.tangent, zp)), zp, ds, opts)
+
+
+def _checked_step(a, b, zp, ds: float, opts):
+    """The corrected point ``b`` of the step from ``a`` (predictor ``zp``) with why it
+    is rejected ("" if it is not)."""
     if not b.ok:
         return b, (f"inadmissible point ({b.why})" if b.why else
                    f"Newton residual {b.resnorm:.3g} after {b.iterations} iterations")

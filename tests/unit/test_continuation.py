@@ -386,3 +386,17 @@ def test_a_located_event_takes_the_type_its_located_point_gives():
         # the S-shaped curve crosses p = 0.3 on each of its three sheets
         assert len(sps) == 3 and all(sp.located and sp.type == want for sp in sps)
         assert [sp.p for sp in sps] == pytest.approx([0.3] * 3, abs=1e-6)
+
+
+def test_a_held_step_that_fails_is_corrected_on_the_arclength_hyperplane():
+    """Held down to |t_p| = 0.01, steps of up to 0.3 towards a fold of the cubic predict
+    a p beyond the fold, where p = const does not cut the curve: the held Newton fails
+    and the same step is corrected on the arclength hyperplane, so the branch passes
+    both folds and ends at the range's end (without that fallback it shrinks its steps
+    at the folds until the point limit)."""
+    opts = ContinuationOptions(ds=0.05, ds_max=0.3, p_min=-1.0, p_max=1.0, max_points=400, hold_parameter=0.01)
+    br = continuation(cubic(), [-1.2], -1.2 + 1.2 ** 3, opts, direction=-1)
+    assert br.completed and "left the parameter range" in br.reason, br.reason
+    pf = 2 / (3 * np.sqrt(3))
+    assert sorted(sp.p for sp in br.special("fold")) == pytest.approx([-pf, pf], abs=1e-9)
+    assert np.max(np.abs(br.u[:, 0] ** 3 - br.u[:, 0] + br.p)) < 1e-9
