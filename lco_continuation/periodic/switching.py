@@ -254,9 +254,11 @@ class SwitchingProblem:
         return segments(self.regions(value), self.sequence, x0, tau, jacobian=False)
 
     def _residual_and_jacobian(self, u, p):
+        # a diverging Newton iterate overflows to inf/NaN, which the continuation reports
+        # as a failed correction: no floating-point warnings
         with np.errstate(over="ignore", invalid="ignore"):
             s = self.evaluate(u, p)
-        return s.F / self._row, s.J * self._col[None, :] / self._row[:, None]
+            return s.F / self._row, s.J * self._col[None, :] / self._row[:, None]
 
     def inadmissible(self, u, p) -> str:
         """Why the solution ``(u, p)`` of the equations is not an orbit ("" if it is):
