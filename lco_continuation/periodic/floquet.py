@@ -51,12 +51,16 @@ class Floquet:
         m = self.multipliers[1:]
         return complex(m[int(np.argmin(np.abs(np.abs(m) - 1.0)))])
 
+    def nontrivial_half(self) -> np.ndarray:
+        """The half-period eigenvalues without the trivial one (nearest -1)."""
+        return np.delete(self.half, int(np.argmin(np.abs(self.half + 1.0))))
+
     def half_outside(self):
         """(real positive, real negative) counts of the non-trivial half-period
         eigenvalues outside the unit circle (None without ``half``)."""
         if self.half is None:
             return None
-        nu = np.delete(self.half, int(np.argmin(np.abs(self.half + 1.0))))
+        nu = self.nontrivial_half()
         out = (np.abs(nu) > 1) & (np.abs(nu.imag) <= 1e-6 * np.abs(nu))
         return int(np.sum(out & (nu.real > 0))), int(np.sum(out & (nu.real < 0)))
 
@@ -124,6 +128,6 @@ def crossing_type(f: Floquet) -> Optional[str]:
     if c.real < 0:
         return "period_doubling"
     if f.half is not None:
-        nu = np.delete(f.half, int(np.argmin(np.abs(f.half + 1.0))))
+        nu = f.nontrivial_half()
         return "symmetry_breaking" if nu[int(np.argmax(np.abs(nu)))].real > 0 else None
     return "branch_point"

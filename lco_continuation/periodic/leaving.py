@@ -37,9 +37,8 @@ def leaving_orbit(problem: SwitchingProblem, last: SwitchingOrbit, previous: Swi
     value = _crossing(problem, region, omega, last.value, last.value - previous.value)
     if value is None:
         return None
-    system = problem.family.at(value)
-    x0, w = _tangent_state(np.asarray(system.A[region], float), np.asarray(system.c[region], float),
-                           np.asarray(system.C, float), float(system.breakpoints[seq.levels[j]]), omega)
+    rs = problem.regions(value)
+    x0, w = _tangent_state(rs.flows[region], float(rs.breakpoints[seq.levels[j]]), omega)
     if x0 is None:
         return None
     tau = np.zeros(2)
@@ -76,18 +75,17 @@ def _crossing(problem, region, omega, start: float, step: float) -> Optional[flo
     return None
 
 
-def _tangent_state(A, c, C, level: float, omega: float):
-    """(state, frequency) of the region's periodic orbit x_eq + Re(a v e^{i w t}) (v the
-    eigenvector of the eigenvalue nearest i omega, w its imaginary part) at its extremum
-    of theta = C x on ``level``: theta(0) = level, theta'(0) = 0; (None, None) where
-    theta_eq lies on the level or the mode does not move theta."""
-    lam, V = np.linalg.eig(A)
-    i = int(np.argmin(np.abs(lam - 1j * omega)))
-    v, w = V[:, i], float(abs(lam[i].imag))
-    x_eq = -np.linalg.solve(A, c)
-    cv = complex(C @ v)
-    span = level - float(C @ x_eq)
+def _tangent_state(flow, level: float, omega: float):
+    """(state, frequency) of the region's periodic orbit x_eq + Re(a v e^{i w t}) (on the
+    :class:`~.flows.RegionFlow` ``flow``: v the eigenvector of the eigenvalue nearest
+    i omega, w its imaginary part) at its extremum of theta = C x on ``level``:
+    theta(0) = level, theta'(0) = 0; (None, None) where theta_eq lies on the level or
+    the mode does not move theta."""
+    i = int(np.argmin(np.abs(flow.lam - 1j * omega)))
+    v, w = flow.V[:, i], float(abs(flow.lam[i].imag))
+    cv = complex(flow.g[i])
+    span = level - flow.theta_eq
     if not abs(cv) > 0 or span == 0.0:
         return None, None
     a = span * np.conj(cv) / abs(cv) ** 2
-    return x_eq + np.real(a * v), w
+    return flow.x_eq + np.real(a * v), w
